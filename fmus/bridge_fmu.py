@@ -14,7 +14,7 @@ supported span of constant section with a front and a rear axle
 carries any ``params.Girder`` -- continuous spans, sections per span or segment,
 fixed ends -- or an imported modes file, as resources fixed at build time
 (``resources/bridge.json``, ``resources/modes.csv``), with N contact points and
-the load effects of ``vbi_cosim.load_effects`` at its named output points
+the load effects of ``vbi_cosim.core.load_effects`` at its named output points
 (``interface.bridge_variables``).
 
 This module defines the FMU's class; the build writes the pythonfmu entry script

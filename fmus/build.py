@@ -59,7 +59,6 @@ RUNTIME = ("interface.py", "pythonfmu_binary.py", "slave_base.py", "steppers.py"
            "physics.py", "start_values.py")
 """The modules of ``fmus`` packed into every FMU (besides its class module)."""
 STAMP = ".vbi-fmus.json"
-_PACKED_SUFFIXES = (".py", ".toml", ".csv")
 _ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 
 
@@ -72,27 +71,15 @@ def cache_root() -> Path:
 
 
 def core_dir() -> Path:
-    """The folder of the ``vbi_cosim`` core that the FMUs pack: the package this
-    module is installed in (``vbi_cosim/fmus``), or in a source checkout the
-    ``vbi_cosim`` folder beside ``fmus/``."""
-    installed = HERE.parent
-    if (installed / "params.py").is_file():
-        return installed
-    sibling = HERE.parent / "vbi_cosim"
-    if (sibling / "params.py").is_file():
-        return sibling
-    raise FileNotFoundError(f"no vbi_cosim core next to {HERE}; install vbi-cosim")
+    """The folder of the physics core ``vbi_cosim.core``: what every FMU packs."""
+    import vbi_cosim.core
+    return Path(vbi_cosim.core.__file__).resolve().parent
 
 
-_NOT_PACKED = ("fmus", "master")
-"""Subpackages of an installed vbi_cosim that are not the physics core."""
-
-
-def _core_files() -> list[Path]:
+def core_files() -> list[Path]:
+    """The files of the physics core that an FMU packs, sorted: its Python modules."""
     root = core_dir()
-    return sorted(p for p in root.rglob("*") if p.is_file()
-                  and p.suffix in _PACKED_SUFFIXES and "__pycache__" not in p.parts
-                  and p.relative_to(root).parts[0] not in _NOT_PACKED)
+    return sorted(p for p in root.rglob("*.py") if "__pycache__" not in p.parts)
 
 
 def source_hash() -> str:
@@ -104,8 +91,8 @@ def source_hash() -> str:
     root = core_dir()
     for path in files:
         h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
-    for path in _core_files():
-        rel = "vbi_cosim/" + path.relative_to(root).as_posix()
+    for path in core_files():
+        rel = "core/" + path.relative_to(root).as_posix()
         h.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
@@ -267,10 +254,10 @@ def package_name(model: str, digest: str) -> str:
 
 
 def _packed_physics() -> str:
-    """``physics.py`` as packed: every ``from vbi_cosim`` made relative."""
+    """``physics.py`` as packed: every ``from vbi_cosim.core`` made relative."""
     text = (HERE / "physics.py").read_text()
-    packed, n = re.subn(r"^from vbi_cosim\b", "from .vbi_cosim", text, flags=re.M)
-    assert n, "physics.py imports nothing from vbi_cosim"
+    packed, n = re.subn(r"^from vbi_cosim\.core\b", "from .core", text, flags=re.M)
+    assert n, "physics.py imports nothing from vbi_cosim.core"
     return packed
 
 
@@ -333,8 +320,8 @@ def _stage(stage: Path, spec: FmuSpec, package: str) -> tuple[Path, Path]:
     (folder / "__init__.py").write_text(
         f'"""The private code of the {model} FMU (vbi-cosim build {package})."""\n')
     root = core_dir()
-    for path in _core_files():
-        dest = folder / "vbi_cosim" / path.relative_to(root)
+    for path in core_files():
+        dest = folder / "core" / path.relative_to(root)
         dest.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(path, dest)
     _check_relative_imports(folder, spec.module)
@@ -604,7 +591,7 @@ def bridge_layout(bridge, contact_points: int) -> dict:
     ``params.Girder``, beam or imported modes) with ``contact_points`` contact
     points (keys: see ``interface.bridge_variables``). Builds the modal basis and
     the load effects once, so a bad bridge or modes file raises ValueError here."""
-    from vbi_cosim import load_effects, modal
+    from vbi_cosim.core import load_effects, modal
     if not isinstance(contact_points, int) or isinstance(contact_points, bool) \
             or contact_points < 1:
         raise ValueError(f"contact_points = {contact_points!r}: expected an integer >= 1")

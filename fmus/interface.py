@@ -146,7 +146,7 @@ _IMPORTED_SCALARS = ("modes",)
 """Parameters of a layout-built bridge of imported modes (the damping ratios are
 the file's; there is no beam mesh)."""
 EFFECT_FMI_UNITS = {"deflection": "m", "moment": "N.m", "reaction": "N"}
-"""FMI unit of each load effect (``vbi_cosim.load_effects.EFFECT_UNITS``)."""
+"""FMI unit of each load effect (``vbi_cosim.core.load_effects.EFFECT_UNITS``)."""
 _EFFECT_WORDS = {"deflection": "Deflection (up +)", "moment": "Bending moment (sagging +)",
                  "reaction": "Support reaction (up +)"}
 
@@ -336,7 +336,7 @@ def names(fmu: str, kind: str) -> tuple[str, ...]:
 
 
 def scenario_parameters(scenario) -> dict[str, dict[str, object]]:
-    """Parameter values of each component for a ``vbi_cosim.params.Scenario`` with a
+    """Parameter values of each component for a ``vbi_cosim.core.params.Scenario`` with a
     half-car vehicle: {component: {parameter name: value}}, SI units.
 
     The vehicle starts at x = -approach, like the monolithic solver; the Newmark

@@ -1,4 +1,4 @@
-"""RoadProfile FMU: the road elevation of ``vbi_cosim.road`` under each axle.
+"""RoadProfile FMU: the road elevation of ``vbi_cosim.core.road`` under each axle.
 
 An ISO 8608 random profile (class, seed, band, spacing) or, with ``profile`` set, a
 measured profile from a CSV file (x [m], elevation [m]); a relative path is looked
@@ -7,7 +7,7 @@ bridge's left support. No dynamics: the outputs follow the position inputs
 directly, and fmi2DoStep only advances the time. The default build has a front and
 a rear axle (``interface.ROAD_VARIABLES``); a build with a LAYOUT has N points
 ``p{k}_...`` and optionally their slopes (``interface.road_variables``), one FMU
-per lane (a lane's seed from ``vbi_cosim.road.lane_road``).
+per lane (a lane's seed from ``vbi_cosim.core.road.lane_road``).
 
 This module defines the FMU's class; the build writes the pythonfmu entry script
 that imports it.

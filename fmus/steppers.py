@@ -1,6 +1,6 @@
-"""Stateful holders of the ``vbi_cosim.subsystems`` steppers, for the FMUs.
+"""Stateful holders of the ``vbi_cosim.core.subsystems`` steppers, for the FMUs.
 
-``vbi_cosim.subsystems`` is stateless (``step(state, ...) -> state``) and
+``vbi_cosim.core.subsystems`` is stateless (``step(state, ...) -> state``) and
 factorised for one step size; an FMU needs its current state and may be driven
 with another communication step. These holders keep (subsystem, state), switch
 the subsystem when the step changes (the state is kept), and hold no physics:

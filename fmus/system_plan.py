@@ -6,7 +6,7 @@ for its layout; the half-car is one body on two axles), one ``ModalBridge`` with
 N contact points (N = all axles, vehicle 1's first, ``fmus.build.bridge_spec``)
 and one road per lane in use (the RoadProfile FMU with a point per axle of that
 lane, or a function slave of the lane's profile evaluated by the master; lane k's
-roughness is ``vbi_cosim.road.lane_road(road, k)``). A vehicle with tyre dashpots
+roughness is ``vbi_cosim.core.road.lane_road(road, k)``). A vehicle with tyre dashpots
 also takes the rates of the deck and road under its wheels (the bridge's
 ``p{k}_deflection_rate``, ``p{k}_slope`` and the road's ``p{k}_slope``), so the
 partitioned scheme has the terms the monolithic one has.
@@ -80,12 +80,12 @@ def is_legacy(scenario) -> bool:
     """A lone half-car toward +x from -approach: the HalfCarVehicle system (for
     the master only on the simple span, whose ModalBridge the default build is;
     the SSP export packs a layout-built bridge for it otherwise)."""
-    from vbi_cosim.params import HalfCar
+    from vbi_cosim.core.params import HalfCar
     return not scenario.traffic and isinstance(scenario.vehicle, HalfCar)
 
 
 def _check_vehicles(scenario) -> None:
-    from vbi_cosim.params import HalfCar, PlanarVehicle
+    from vbi_cosim.core.params import HalfCar, PlanarVehicle
     for k, tv in enumerate(scenario.vehicles):
         if not isinstance(tv.vehicle, (HalfCar, PlanarVehicle)):
             raise ValueError(f"vehicle {k + 1} ({tv.vehicle.model}): the vehicle FMUs model "
@@ -136,7 +136,7 @@ def vehicle_parameters(tv, run) -> dict:
 def road_parameters(road, lane: int) -> dict:
     """The RoadProfile parameters of lane ``lane`` of ``road`` (``lane_road``)."""
     from vbi_cosim.fmus import interface
-    from vbi_cosim.road import lane_road
+    from vbi_cosim.core.road import lane_road
     lane_params = lane_road(road, lane)
     out = {v.name: getattr(lane_params, v.name) for v in interface.ROAD_VARIABLES
            if v.kind == "parameter" and v.name != "profile"}
@@ -147,7 +147,7 @@ def road_parameters(road, lane: int) -> dict:
 def plan(scenario, roughness_from: str = "master") -> VbiPlan:
     """The :class:`VbiPlan` of a scenario with any vehicles (module docstring).
     Raises ValueError for a vehicle the FMUs do not model."""
-    from vbi_cosim.crossing import lane_profiles, traffic_model
+    from vbi_cosim.core.crossing import lane_profiles, traffic_model
     from vbi_cosim.fmus import interface
     from vbi_cosim.fmus.bridge_fmu import ModalBridge
     from vbi_cosim.fmus.planar_vehicle_fmu import with_layout
@@ -245,7 +245,7 @@ _POINT_OUTPUT = re.compile(r"p\d+_(deflection|deflection_rate|slope)")
 
 
 def road_function(profile, points: int, slopes: bool):
-    """outputs = [r(x_1..x_N), (dr/dx(x_1..x_N))] of a ``vbi_cosim.road.RoadProfile``:
+    """outputs = [r(x_1..x_N), (dr/dx(x_1..x_N))] of a ``vbi_cosim.core.road.RoadProfile``:
     the core's own ``elevation`` and ``slope``, the one road interpolation."""
     if slopes:
         return lambda x: np.concatenate([profile.elevation(x), profile.slope(x)])
@@ -271,7 +271,7 @@ def resources_folder(spec) -> Path:
 def crossing_time(scenario) -> float:
     """Time [s] until the last axle of every vehicle has left the deck, plus the
     run's extra time (the monolithic solver's rule, ``crossing.step_count``)."""
-    from vbi_cosim.params import travel_distance
+    from vbi_cosim.core.params import travel_distance
     span = scenario.bridge.span
     return max(travel_distance(tv, span) / tv.speed for tv in scenario.vehicles) \
         + scenario.run.extra_time

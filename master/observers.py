@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from vbi_cosim.master.model import FLOAT_TYPES, INTEGER_TYPES
-from vbi_cosim.results import Result  # the one result type, shared with the monolithic solver
+from vbi_cosim.core.results import Result  # the one result type, shared with the monolithic solver
 
 
 class Observer:

@@ -5,7 +5,7 @@ import dataclasses
 
 import numpy as np
 
-from vbi_cosim.params import KMH
+from vbi_cosim.core.params import KMH
 
 
 def short(scenario, speed_kmh=80.0, time_step=2e-3, approach=10.0, road_class="none",

@@ -9,40 +9,29 @@ needs; they are imported on first use, so ``import vbi_cosim`` stays light::
     result = vbi_cosim.solve(vbi_cosim.teesta())          # the monolithic solver
     result.midspan_displacement                           # (n_t,) [m], up positive
 
-(``crossing``, the set-up of a run, is the submodule ``vbi_cosim.crossing``.)
+(``crossing``, the set-up of a run, is the submodule ``vbi_cosim.core.crossing``.)
 """
 from __future__ import annotations
 
 import importlib
-import os
 from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-# In a source checkout the subpackages fmus/ and master/ stand beside this folder
-# (the repository's layout); installed, they are inside it. Either way they are
-# vbi_cosim.fmus and vbi_cosim.master.
-_HERE = os.path.dirname(os.path.abspath(__file__))
-_CHECKOUT = os.path.dirname(_HERE)
-if (not os.path.isdir(os.path.join(_HERE, "master"))
-        and os.path.isfile(os.path.join(_CHECKOUT, "master", "__init__.py"))
-        and os.path.isfile(os.path.join(_CHECKOUT, "fmus", "__init__.py"))):
-    __path__.append(_CHECKOUT)
-
 _EXPORTS = {
-    "Bridge": "params", "HalfCar": "params", "SprungMass": "params", "Road": "params",
-    "Run": "params", "Scenario": "params", "KMH": "params", "Girder": "params",
-    "Axle": "params", "Body": "params", "PlanarVehicle": "params",
-    "TrafficVehicle": "params",
-    "continuous_3": "presets",
-    "h20_44": "presets", "teesta": "presets", "teesta_bridge": "presets",
-    "preset": "presets", "vehicle_preset": "presets", "VEHICLE_PRESETS": "presets",
+    "Bridge": "core.params", "HalfCar": "core.params", "SprungMass": "core.params", "Road": "core.params",
+    "Run": "core.params", "Scenario": "core.params", "KMH": "core.params", "Girder": "core.params",
+    "Axle": "core.params", "Body": "core.params", "PlanarVehicle": "core.params",
+    "TrafficVehicle": "core.params",
+    "continuous_3": "core.presets",
+    "h20_44": "core.presets", "teesta": "core.presets", "teesta_bridge": "core.presets",
+    "preset": "core.presets", "vehicle_preset": "core.presets", "VEHICLE_PRESETS": "core.presets",
     "load_config": "config", "scenario_from_dict": "config",
     "solve": "solvers",
-    "simulate": "monolithic", "static_crossing": "monolithic",
+    "simulate": "core.monolithic", "static_crossing": "core.monolithic",
     "simulate_maxima": "montecarlo", "simulate_results": "montecarlo",
-    "random_profiles": "road",
-    "Result": "results",
+    "random_profiles": "core.road",
+    "Result": "core.results",
     "impact_factors": "metrics", "summary": "metrics",
 }
 
@@ -51,14 +40,14 @@ __all__ = sorted(_EXPORTS) + ["__version__"]
 if TYPE_CHECKING:
     from .config import load_config, scenario_from_dict
     from .metrics import impact_factors, summary
-    from .monolithic import simulate, static_crossing
+    from .core.monolithic import simulate, static_crossing
     from .montecarlo import simulate_maxima, simulate_results
-    from .params import (KMH, Axle, Body, Bridge, Girder, HalfCar, PlanarVehicle, Road,
-                         Run, Scenario, SprungMass, TrafficVehicle)
-    from .presets import (VEHICLE_PRESETS, continuous_3, h20_44, preset, teesta,
-                          teesta_bridge, vehicle_preset)
-    from .results import Result
-    from .road import random_profiles
+    from .core.params import (KMH, Axle, Body, Bridge, Girder, HalfCar, PlanarVehicle, Road,
+                              Run, Scenario, SprungMass, TrafficVehicle)
+    from .core.presets import (VEHICLE_PRESETS, continuous_3, h20_44, preset, teesta,
+                               teesta_bridge, vehicle_preset)
+    from .core.results import Result
+    from .core.road import random_profiles
     from .solvers import solve
 
 

@@ -31,7 +31,7 @@ import tempfile
 import time
 from importlib import metadata
 
-from .presets import teesta
+from .core.presets import teesta
 
 __all__ = ["LIBRARIES", "Timing", "batched_cases", "contact_cost", "cosim", "header",
            "measure", "monte_carlo", "report", "run_command", "single_crossing", "study",
@@ -90,8 +90,8 @@ def _rough(scenario, road_class="A-B"):
 
 def single_crossing(scenario, quick: bool) -> dict:
     """us/step of the reference loop and of ``integrate_vbi``."""
-    from .crossing import crossing
-    from .monolithic import integrate_vbi, integrate_vbi_reference
+    from .core.crossing import crossing
+    from .core.monolithic import integrate_vbi, integrate_vbi_reference
     c = crossing(scenario)
     ref = measure(lambda: integrate_vbi_reference(c), 1 if quick else 3)
     fast = measure(lambda: integrate_vbi(c), 3 if quick else 9)
@@ -101,10 +101,10 @@ def single_crossing(scenario, quick: bool) -> dict:
 def monte_carlo(scenario, quick: bool) -> dict:
     """Crossings per second: one at a time and batched (maxima, full results)."""
     from . import montecarlo
-    from .crossing import crossing
-    from .modal import modal_basis
-    from .monolithic import simulate_vbi
-    from .road import random_profiles
+    from .core.crossing import crossing
+    from .core.modal import modal_basis
+    from .core.monolithic import simulate_vbi
+    from .core.road import random_profiles
     basis = modal_basis(scenario.bridge)
     n_one = 3 if quick else 10
     n_batch = 512                  # a few tenths of a second: --quick keeps the full batch
@@ -150,8 +150,8 @@ def _seeded_maxima(scenario, n: int, share=None):
     """A call of ``montecarlo.simulate_maxima`` over the profiles of seeds 0 .. n-1
     (seeds -> profiles -> maxima, as the Monte Carlo line)."""
     from . import montecarlo
-    from .modal import modal_basis
-    from .road import random_profiles
+    from .core.modal import modal_basis
+    from .core.road import random_profiles
     basis = modal_basis(scenario.bridge)
     return lambda: montecarlo.simulate_maxima(scenario, random_profiles(scenario.road,
                                                                         range(n)),
@@ -166,7 +166,7 @@ def batched_cases(quick: bool, n: int = 512) -> dict:
     truck on Teesta (10 modes) and the half-car on continuous-3 with 30 modes.
     Each call builds its operators (as a lone call does); "shared" reuses them
     (as the road classes of one speed do in a study)."""
-    from .presets import continuous_3, vehicle_preset
+    from .core.presets import continuous_3, vehicle_preset
     half = _rough(teesta())
     truck = dataclasses.replace(half, vehicle=vehicle_preset("eu-5-axle"))
     girder = _rough(continuous_3())
@@ -192,12 +192,12 @@ def _single_run(scenario):
     """(run, how): one monolithic run of the scenario with its ``Run.contact``:
     ``solvers.solve`` where ``params.Run`` has the field, else the solver function
     of the contact."""
-    from .crossing import crossing
+    from .core.crossing import crossing
     if any(f.name == "contact" for f in dataclasses.fields(scenario.run)):
         from .solvers import solve
         return (lambda: solve(scenario)), "solvers.solve"
-    from .monolithic import simulate_vbi
-    from .unilateral import simulate_vbi_unilateral
+    from .core.monolithic import simulate_vbi
+    from .core.unilateral import simulate_vbi_unilateral
     c = crossing(scenario)
     if scenario.run.contact == "unilateral":
         return (lambda: simulate_vbi_unilateral(c)), "simulate_vbi_unilateral"
@@ -220,7 +220,7 @@ def contact_cost(quick: bool, n: int = 512) -> dict:
 
 def cosim(scenario, quick: bool, mono_us: float) -> dict:
     """us per macro step of a Jacobi co-simulation, FMU and in-process slaves."""
-    from .crossing import step_count
+    from .core.crossing import step_count
     from .solvers import available, solve
     if "cosim" not in available():
         return {"error": "no 'cosim' solver installed (entry-point group vbi_cosim.solvers)"}
@@ -373,8 +373,8 @@ def report(quick: bool = False, sections=(1, 2, 3, 4), out=sys.stdout) -> dict:
             say(f"      {label:44s}{ratio:8.2f} x   " + target("<= 1.2 x", ratio <= 1.2))
     if 3 in sections:
         if mono_us is None:
-            from .crossing import crossing
-            from .monolithic import integrate_vbi
+            from .core.crossing import crossing
+            from .core.monolithic import integrate_vbi
             c = crossing(base)
             mono_us = measure(lambda: integrate_vbi(c), 3).wall / c.n_steps * 1e6
         r = cosim(base, quick, mono_us)

@@ -83,7 +83,7 @@ RULES = {"AASHTO Standard": "I = 50 / (L + 125) <= 0.30, L in ft (Art. 3.8.2.1-2
 def axle_count(vehicle) -> int:
     """Axles of a vehicle: those of its model (``vehicle.vehicle_model``): 2 for the
     half-car, 1 for the sprung mass, all axles of a planar vehicle."""
-    from .vehicle import vehicle_model
+    from .core.vehicle import vehicle_model
     return len(vehicle_model(vehicle).wheel_names)
 
 
@@ -99,7 +99,7 @@ def first_frequency_hz(bridge, basis=None) -> float:
 
 def _frequencies(bridge, basis):
     if basis is None:
-        from .modal import modal_basis
+        from .core.modal import modal_basis
         basis = modal_basis(bridge)
     return basis.frequencies_hz
 
@@ -171,7 +171,7 @@ def effect_code_values(bridge, points, axles: int, basis=None) -> dict:
     each code prescribes for that effect (``aashto_standard_length``,
     ``jtg_frequency_hz``)."""
     if basis is None and not bridge.is_simple:
-        from .modal import modal_basis
+        from .core.modal import modal_basis
         basis = modal_basis(bridge)
     out = {}
     for p in points:

@@ -20,14 +20,11 @@ import os
 from dataclasses import fields, replace
 from types import SimpleNamespace
 
-try:
-    import tomllib
-except ModuleNotFoundError:                                # Python 3.10
-    import tomli as tomllib
+import tomllib
 
-from .params import (KMH, MAX_SPEED, VEHICLE_MODELS, Axle, Body, Bridge, Girder,
+from .core.params import (KMH, MAX_SPEED, VEHICLE_MODELS, Axle, Body, Bridge, Girder,
                      PlanarVehicle, Road, Run, Scenario, Segment, TrafficVehicle)
-from .presets import VEHICLE_PRESETS, preset, preset_name, vehicle_preset
+from .core.presets import VEHICLE_PRESETS, preset, preset_name, vehicle_preset
 
 __all__ = ["GIRDER_KEYS", "ConfigError", "VEHICLE_CONFIG_MODELS", "bridge_to_dict",
            "load_config", "read_toml", "resolve_scenario", "scenario_from_dict",
@@ -192,7 +189,7 @@ def _bridge(values: dict, base: Bridge | None) -> Bridge:
         # one simple span: the plain Bridge it always was (TOML and FMU parameters)
         bridge = Bridge(**{f.name: getattr(bridge, f.name) for f in fields(Bridge)})
     if bridge.modes_file is not None:
-        from .modes_file import read_modes
+        from .core.modes_file import read_modes
         read_modes(bridge.modes_file, bridge)
     return bridge
 

@@ -9,7 +9,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from .results import Result
+from .core.results import Result
 
 __all__ = ["atomic_path", "write_csv", "write_json", "write_outputs", "write_text",
            "write_timeseries"]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .results import Result
+from .core.results import Result
 
 __all__ = ["EFFECTS_CORRECTED", "EFFECTS_IMPORTED", "axle_summary", "contact_force_increase",
            "deflection_maxima", "force_maxima", "impact_factors", "max_deflection",
@@ -107,8 +107,8 @@ def point_effects(crossing, result: Result, static: Result) -> tuple:
     them: ``monolithic.integrate_modal``). (None, reason) when the effects cannot
     be computed (a single span with an odd number of elements has no midspan node;
     a co-simulation on another time grid)."""
-    from .load_effects import crossing_load_effects
-    from .monolithic import integrate_modal
+    from .core.load_effects import crossing_load_effects
+    from .core.monolithic import integrate_modal
 
     method = EFFECTS_IMPORTED if crossing.scenario.bridge.modes_file is not None \
         else EFFECTS_CORRECTED

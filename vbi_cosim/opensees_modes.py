@@ -1,5 +1,5 @@
 """Modes of an openseespy model script, sampled along the deck and written as a
-modes file (the format of ``vbi_cosim.modes_file``).
+modes file (the format of ``vbi_cosim.core.modes_file``).
 
 The engineer's script builds the model (nodes, elements, masses, constraints) with
 ``openseespy.opensees``; it is run as ``python MODEL.py`` would run it, in this
@@ -67,7 +67,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import io, modes_file
+from . import io
+from .core import modes_file
 
 __all__ = ["DENSE_MASS_LIMIT", "OPENSEESPY_MISSING", "SOLVERS", "OpenSeesModes",
            "deck_modes", "import_openseespy", "parse_deck_line", "parse_node_tags",
@@ -330,8 +331,8 @@ def _restrained_x(ops, tags, x, dof: int) -> tuple:
 def _moment_points(ops, tags, x, restrained) -> tuple:
     """The output points with a moment of the girder on the restrained deck nodes
     (both ends among them), else ()."""
-    from .load_effects import output_points
-    from .params import Girder
+    from .core.load_effects import output_points
+    from .core.params import Girder
 
     span = float(x[-1])
     if len(restrained) < 2 or restrained[0] > 1e-9 * span \

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from importlib.metadata import entry_points
 
-from .params import Scenario
-from .results import Result
+from .core.params import Scenario
+from .core.results import Result
 
 __all__ = ["available", "solve"]
 
@@ -14,12 +14,12 @@ __all__ = ["available", "solve"]
 def _monolithic(scenario: Scenario, **options) -> Result:
     """The monolithic Newmark solver; ``scenario.run.contact`` picks the tyre
     model of a VBI run (moving loads have none)."""
-    from .monolithic import simulate
+    from .core.monolithic import simulate
     if options:
         raise ValueError(f"monolithic solver: unexpected options {sorted(options)}")
     if scenario.run.contact == "unilateral" and scenario.run.vbi:
-        from .crossing import crossing
-        from .unilateral import simulate_vbi_unilateral
+        from .core.crossing import crossing
+        from .core.unilateral import simulate_vbi_unilateral
         return simulate_vbi_unilateral(crossing(scenario))
     return simulate(scenario)
 

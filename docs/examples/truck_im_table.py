@@ -21,8 +21,8 @@ import argparse
 import time
 from dataclasses import replace
 
-from vbi_cosim.params import KMH
-from vbi_cosim.presets import VEHICLE_PRESETS, teesta, vehicle_preset
+from vbi_cosim.core.params import KMH
+from vbi_cosim.core.presets import VEHICLE_PRESETS, teesta, vehicle_preset
 from vbi_cosim.study.runner import run_case
 from vbi_cosim.study.scenarios import Case, realisation_seeds
 

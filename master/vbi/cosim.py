@@ -4,13 +4,13 @@
 the simple span the HalfCarVehicle and ModalBridge (connections and parameter
 values from ``fmus.interface``) and the road input, either the RoadProfile FMU
 (``roughness_from="fmu"``) or a :class:`master.function_slave.FunctionSlave` the
-master evaluates from the ``vbi_cosim.road`` profile of the scenario
+master evaluates from the ``vbi_cosim.core.road`` profile of the scenario
 (``roughness_from="master"``); for any other vehicle list the system of
 ``fmus.system_plan`` (a PlanarVehicle FMU per vehicle, a ModalBridge with a
 contact point per axle, a road per lane, each of the two kinds). Both road kinds
 sit at the same place in the graph (same ports, same dependencies), so they give
 the same result. ``simulate(scenario, **options)`` runs it and returns the same
-:class:`vbi_cosim.results.Result` as the monolithic solver, with its array names.
+:class:`vbi_cosim.core.results.Result` as the monolithic solver, with its array names.
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vbi_cosim.results import Result
+from vbi_cosim.core.results import Result
 
 from vbi_cosim.fmus import system_plan
 
@@ -50,7 +50,7 @@ OPTIONS = ("coupling", "step", "extrapolation", "tolerance", "roughness_from", "
 
 def road_function_slave(profile, name: str = "road"):
     """A FunctionSlave computing the road elevation under both axles from a
-    ``vbi_cosim.road.RoadProfile`` (ports as the RoadProfile FMU's): the
+    ``vbi_cosim.core.road.RoadProfile`` (ports as the RoadProfile FMU's): the
     core's own ``profile.elevation``, the one implementation of the road
     interpolation."""
     from vbi_cosim.master.function_slave import FunctionSlave
@@ -151,7 +151,7 @@ def half_car_system(scenario, *, fmu_dir=None, roughness_from: str = "master"):
         system = system.add("road", fmus[interface.ROAD], slave_class=RoadProfile,
                             **road_params)
     else:
-        from vbi_cosim.road import road_profile
+        from vbi_cosim.core.road import road_profile
         profile = road_profile(scenario.road)
         system = system.add("road", factory=lambda name: road_function_slave(profile, name))
     for src, out, dst, inp in interface.VBI_CONNECTIONS + interface.ROAD_CONNECTIONS:
@@ -164,7 +164,7 @@ def nominal_values(scenario) -> dict:
     tolerance: axle positions ~ span [m], contact forces ~ the static axle
     loads [N], deflections ~ the static midspan deflection of their sum
     P L^3 / (48 EI) [m], road elevations ~ 1 mm."""
-    from vbi_cosim.vehicle import static_axle_loads
+    from vbi_cosim.core.vehicle import static_axle_loads
     b = scenario.bridge
     load = float(np.sum(static_axle_loads(scenario.vehicle)))
     w = load * b.span ** 3 / (48.0 * b.flexural_rigidity)
@@ -186,7 +186,7 @@ def plan_nominal_values(scenario, vbi) -> dict:
     forces ~ the sum of the static axle loads, deflections ~ its static midspan
     deflection w = P L^3 / (48 EI), deck rates ~ 2 pi f_1 w, deck slopes ~ w / L,
     road elevations and slopes ~ 1e-3."""
-    from vbi_cosim.monolithic import static_loads_for
+    from vbi_cosim.core.monolithic import static_loads_for
     b = scenario.bridge
     load = float(np.sum(static_loads_for(dataclasses.replace(
         scenario, run=dataclasses.replace(scenario.run, static_loads="full")))))
@@ -208,12 +208,12 @@ def plan_nominal_values(scenario, vbi) -> dict:
 @functools.lru_cache(maxsize=16)
 def _frequencies_hz(bridge) -> tuple:
     """Natural frequencies [Hz] of a (frozen, hashable) bridge, computed once."""
-    from vbi_cosim.modal import modal_basis
+    from vbi_cosim.core.modal import modal_basis
     return tuple(modal_basis(bridge).frequencies_hz.tolist())
 
 
 def _info(scenario, run_info: dict) -> dict:
-    from vbi_cosim.vehicle import static_axle_loads
+    from vbi_cosim.core.vehicle import static_axle_loads
     info = dict(run_info)
     info.update(time_step=info.get("step"), speed=scenario.run.speed,
                 road_class=scenario.road.road_class, seed=scenario.road.seed,
@@ -252,7 +252,7 @@ def _contact_info(info: dict, scenario, forces, contacts=None) -> None:
 def plan_result(raw: Result, scenario, vbi) -> Result:
     """The raw series of a ``VbiPlan`` system under the monolithic result's names
     (``VbiPlan.results``), with the monolithic run's info keys."""
-    from vbi_cosim.crossing import traffic_model
+    from vbi_cosim.core.crossing import traffic_model
     arrays = {name: raw[port] for name, port in vbi.results.items() if port in raw}
     units = {name: vbi.units[name] for name in arrays}
     model, _, _ = traffic_model(scenario)

@@ -5,10 +5,10 @@ from __future__ import annotations
 import dataclasses
 
 from vbi_cosim.bench import with_contact  # noqa: F401  (the scenario with a Run.contact)
-from vbi_cosim.crossing import crossing
-from vbi_cosim.load_effects import crossing_load_effects
-from vbi_cosim.monolithic import simulate_vbi, static_crossing
-from vbi_cosim.unilateral import simulate_vbi_unilateral
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.load_effects import crossing_load_effects
+from vbi_cosim.core.monolithic import simulate_vbi, static_crossing
+from vbi_cosim.core.unilateral import simulate_vbi_unilateral
 
 
 def with_seed(scenario, seed):

@@ -8,14 +8,15 @@ import pytest
 
 from batched_helpers import monolithic_with_effects, with_contact
 from scenario_helpers import relative_error, results_close, short
-from vbi_cosim import batch_operators, batched, metrics, montecarlo
-from vbi_cosim.crossing import crossing
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.monolithic import (integrate_vbi, integrate_vbi_reference, simulate_vbi,
+from vbi_cosim.montecarlo import operators as batch_operators, seeds as batched
+from vbi_cosim import metrics, montecarlo
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.monolithic import (integrate_vbi, integrate_vbi_reference, simulate_vbi,
                                   static_crossing)
-from vbi_cosim.params import SprungMass
-from vbi_cosim.presets import teesta
-from vbi_cosim.road import random_profile, random_profiles
+from vbi_cosim.core.params import SprungMass
+from vbi_cosim.core.presets import teesta
+from vbi_cosim.core.road import random_profile, random_profiles
 
 
 def seeded(scenario, seeds):
@@ -203,7 +204,7 @@ def test_batched_maxima_default_teesta_equal_one_at_a_time():
 def test_batched_profiles_on_different_grids(damped):
     """Measured-like profiles, each on its own (non-periodic) grid: the road is
     interpolated profile by profile; series and maxima as one at a time."""
-    from vbi_cosim.road import RoadProfile
+    from vbi_cosim.core.road import RoadProfile
     base = with_contact(short(teesta(), road_class="none", speed_kmh=70.0), "linear")
     if damped:
         base = dataclasses.replace(base, vehicle=SprungMass(mass=15000.0, stiffness=8e5,

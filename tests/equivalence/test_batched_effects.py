@@ -10,12 +10,12 @@ import pytest
 from batched_helpers import with_contact
 from scenario_helpers import results_close, short
 from vbi_cosim import montecarlo
-from vbi_cosim.crossing import crossing
-from vbi_cosim.load_effects import crossing_load_effects
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.monolithic import simulate_vbi, static_crossing
-from vbi_cosim.presets import continuous_3, teesta
-from vbi_cosim.road import random_profiles
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.load_effects import crossing_load_effects
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.monolithic import simulate_vbi, static_crossing
+from vbi_cosim.core.presets import continuous_3, teesta
+from vbi_cosim.core.road import random_profiles
 
 
 def reference(scenario, seed, basis):
@@ -89,9 +89,9 @@ def test_imported_modes_effects_are_the_plain_modal_sums(tmp_path):
     """A modes file (our continuous-3 beam written out, with its modal moments over
     the first pier): no static flexibility, so the batched effects are the plain
     modal sums, as ``crossing_load_effects`` gives them."""
-    from vbi_cosim import beam
-    from vbi_cosim.load_effects import load_effects
-    from vbi_cosim.modes_file import write_modes
+    from vbi_cosim.core import beam
+    from vbi_cosim.core.load_effects import load_effects
+    from vbi_cosim.core.modes_file import write_modes
     base = with_contact(short(continuous_3(), road_class="B-C", modes=6), "linear")
     basis = modal_basis(base.bridge)
     mesh = beam.mesh(base.bridge)

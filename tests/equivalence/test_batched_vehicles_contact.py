@@ -11,10 +11,10 @@ from batched_helpers import monolithic_with_effects, with_contact, with_seed
 from scenario_helpers import results_close, short
 from vbi_cosim import montecarlo
 from vbi_cosim.metrics import deflection_maxima, force_maxima
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.params import TrafficVehicle
-from vbi_cosim.presets import h20_44, teesta, vehicle_preset
-from vbi_cosim.road import random_profiles
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.params import TrafficVehicle
+from vbi_cosim.core.presets import h20_44, teesta, vehicle_preset
+from vbi_cosim.core.road import random_profiles
 
 
 def assert_maxima_equal(maxima, i, one, tol=1e-10):
@@ -84,13 +84,13 @@ def test_traffic_in_other_lanes_needs_seeds():
 
 def count_unilateral_runs(monkeypatch):
     calls = []
-    real = montecarlo.simulate_vbi_unilateral
+    real = montecarlo.runs.simulate_vbi_unilateral
 
     def counting(c, **options):
         calls.append(c.scenario.road.seed)
         return real(c, **options)
 
-    monkeypatch.setattr(montecarlo, "simulate_vbi_unilateral", counting)
+    monkeypatch.setattr(montecarlo.runs, "simulate_vbi_unilateral", counting)
     return calls
 
 

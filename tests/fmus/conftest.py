@@ -12,7 +12,7 @@ def built(tmp_path_factory):
 def built_continuous(tmp_path_factory):
     """(bridge, path) of the ModalBridge built for ``presets.continuous_3_bridge()``
     with two contact points (``build.bridge_spec``)."""
-    from vbi_cosim import presets
+    from vbi_cosim.core import presets
     from vbi_cosim.fmus import build
     bridge = presets.continuous_3_bridge()
     return bridge, build.ensure_fmu(build.bridge_spec(bridge, 2),
@@ -24,7 +24,7 @@ def five_axle_scenario():
     class A-B, 100 km/h, dt = 5 ms): the vehicle FMU of any vehicle at work."""
     from dataclasses import replace
 
-    from vbi_cosim import presets
+    from vbi_cosim.core import presets
     s = presets.teesta()
     return replace(s, vehicle=presets.vehicle_preset("eu-5-axle"),
                    bridge=replace(s.bridge, modes=4, elements=20),
@@ -46,7 +46,7 @@ def five_axle_ssp(tmp_path_factory):
 def built_planar():
     """The PlanarVehicle FMU of the eu-5-axle truck (layout 2 + 3 axles, contact
     rates), its parameters as start values, from the per-user build cache."""
-    from vbi_cosim import presets
+    from vbi_cosim.core import presets
     from vbi_cosim.fmus import build, interface, system_plan
     vehicle = presets.vehicle_preset("eu-5-axle")
     spec = system_plan.vehicle_spec(vehicle, start=interface.planar_vehicle_parameters(vehicle))

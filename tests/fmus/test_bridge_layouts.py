@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from vbi_cosim import load_effects, modal, modes_file, presets
-from vbi_cosim.crossing import crossing
+from vbi_cosim.core import load_effects, modal, modes_file, presets
+from vbi_cosim.core.crossing import crossing
 from vbi_cosim.fmus import build, interface
-from vbi_cosim.monolithic import simulate_moving_loads
-from vbi_cosim.params import Girder, Run
+from vbi_cosim.core.monolithic import simulate_moving_loads
+from vbi_cosim.core.params import Girder, Run
 
 from vbi_fmu_testhost import Host
 
@@ -127,7 +127,7 @@ def test_continuous_girder_fmu_is_the_monolithic_solver_and_load_effects(continu
     total = got[:, [names.index(n) for n in reactions]].sum(axis=1)
     w = presets.teesta().vehicle
     both_on = slice(int(8 / (100 / 3.6) / DT), int(90 / (100 / 3.6) / DT))
-    from vbi_cosim.vehicle import static_axle_loads
+    from vbi_cosim.core.vehicle import static_axle_loads
     np.testing.assert_allclose(total[both_on].mean(), static_axle_loads(w).sum(), rtol=0.05)
 
 
@@ -210,7 +210,7 @@ def test_exported_continuous_ssp_runs_as_the_monolithic_vbi_solver(built, tmp_pa
     the first 0.6 s (both axles on the deck from 0.26 s)."""
     from vbi_cosim.fmus.ssp_export import write_ssp
     from vbi_cosim.master import load_ssp, simulate
-    from vbi_cosim.monolithic import simulate as monolithic
+    from vbi_cosim.core.monolithic import simulate as monolithic
     sc = dataclasses.replace(_scenario(presets.continuous_3_bridge()),
                              run=Run(speed=100 / 3.6, time_step=DT))
     ssp = write_ssp(tmp_path / "c3.ssp", sc, dict(built), fmu_dir=tmp_path / "fmus")
@@ -248,7 +248,7 @@ def test_exported_continuous_ssp_runs_as_the_monolithic_vbi_solver(built, tmp_pa
 
 def test_bridge_definition_round_trips_segments_and_fixed_ends(tmp_path):
     from vbi_cosim.fmus.bridge_fmu import bridge_definition, bridge_from_definition
-    from vbi_cosim.params import Segment
+    from vbi_cosim.core.params import Segment
     haunched = Girder(spans=(20.0, 25.0), flexural_rigidity=(3e10, 3.5e10),
                       mass_per_length=8000.0, end_supports=("fixed", "pinned"),
                       segments=(Segment(17.0, 23.0, 6e10, 9500.0),), elements=30, modes=6)

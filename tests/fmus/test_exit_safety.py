@@ -98,7 +98,7 @@ def ssp(request, tmp_path_factory, built):
         return request.getfixturevalue("five_axle_ssp")[1], max(1, LOOPS // 8)
     out = tmp_path_factory.mktemp("ssp") / "system.ssp"
     from vbi_cosim.fmus.ssp_export import write_ssp
-    from vbi_cosim import presets
+    from vbi_cosim.core import presets
     write_ssp(out, presets.teesta(), built, system_outputs=False)
     return out, LOOPS
 

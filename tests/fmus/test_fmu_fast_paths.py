@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 
 from vbi_cosim.fmus.steppers import BridgeStepper, VehicleStepper
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.newmark import NewmarkCoefficients
-from vbi_cosim.presets import teesta
-from vbi_cosim.subsystems import BridgeSubsystem, VehicleSubsystem
-from vbi_cosim.vehicle import vehicle_model
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.newmark import NewmarkCoefficients
+from vbi_cosim.core.presets import teesta
+from vbi_cosim.core.subsystems import BridgeSubsystem, VehicleSubsystem
+from vbi_cosim.core.vehicle import vehicle_model
 
 DT = 1e-3
 

@@ -54,8 +54,8 @@ def test_bridge_under_constant_midspan_force_settles_to_pl3_48ei(built):
 
 
 def test_road_fmu_reproduces_the_core_profile(built):
-    from vbi_cosim.params import Road
-    from vbi_cosim.road import road_profile
+    from vbi_cosim.core.params import Road
+    from vbi_cosim.core.road import road_profile
     t = np.arange(0, 201) * 0.01
     x = -50 + 22.2 * t
     inputs = np.array(list(zip(t, x, x - 5.3)),
@@ -82,8 +82,8 @@ def test_road_fmu_with_points_gives_its_lane_and_slopes():
     each output is the lane profile's elevation and slope at that point's input
     (one step late in fmpy, as above), and lane 1 is not lane 0."""
     from vbi_cosim.fmus import build, system_plan
-    from vbi_cosim.params import Road
-    from vbi_cosim.road import lane_road, road_profile
+    from vbi_cosim.core.params import Road
+    from vbi_cosim.core.road import lane_road, road_profile
     road = Road(road_class="C", seed=7)
     spec = system_plan.road_spec(3, True, start=system_plan.road_parameters(road, 1))
     t = np.arange(0, 101) * 0.01

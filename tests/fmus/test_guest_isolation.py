@@ -87,7 +87,7 @@ def test_the_fmu_imports_only_its_private_package(isolated_run):
     package = entry.removesuffix("_fmu")
     assert package.startswith("vbi_halfcarvehicle_") and len(package) == 31
     mods = r["modules"]
-    assert f"{package}.vbi_cosim.vehicle" in mods and f"{package}.vehicle_fmu" in mods
+    assert f"{package}.core.vehicle" in mods and f"{package}.vehicle_fmu" in mods
     ours = {n for n in mods if n.split(".")[0] != "pythonfmu"}
     assert ours and all(n == entry or n == package or n.startswith(package + ".")
                         for n in ours), sorted(ours)
@@ -180,13 +180,13 @@ def test_negative_control_without_its_packed_core_the_fmu_says_what_is_missing(
     from fmpy import extract
     unzipped = Path(extract(str(built[interface.VEHICLE]), unzipdir=str(tmp_path / "u")))
     package = (unzipped / "resources" / "slavemodule.txt").read_text().removesuffix("_fmu")
-    shutil.rmtree(unzipped / "resources" / package / "vbi_cosim")
+    shutil.rmtree(unzipped / "resources" / package / "core")
     done = subprocess.run([sys.executable, "-I", "-c", CHILD, str(REPO), str(unzipped), "0.01"],
                           cwd=tmp_path, capture_output=True, text=True, timeout=120,
                           stdin=subprocess.DEVNULL)
     assert done.returncode != 0
     assert "Failed to instantiate model" in done.stderr
-    assert f"lacks '{package}.vbi_cosim'" in done.stdout, done.stdout[-2000:]
+    assert f"lacks '{package}.core'" in done.stdout, done.stdout[-2000:]
 
 
 # --------------------------------------------------------- several FMUs, one host
@@ -264,17 +264,18 @@ def test_all_three_fmus_in_one_host_that_has_modules_of_the_same_names(built, tm
 def test_two_builds_of_different_sources_run_side_by_side(built, tmp_path):
     """A copy of the sources with one changed line (g = 9.80 instead of 9.81) built
     beside the installed one: one process runs both, each its own code."""
-    tree = tmp_path / "tree"
-    for folder in ("fmus", "master", "vbi_cosim"):       # a checkout of its own
-        shutil.copytree(REPO / folder, tree / folder, ignore=shutil.ignore_patterns("build"))
-    params = tree / "vbi_cosim" / "params.py"
+    core = tmp_path / "core"                          # a changed copy of the core
+    shutil.copytree(REPO / "vbi_cosim" / "core", core,
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    params = core / "params.py"
     text = params.read_text()
     assert text.count("GRAVITY = 9.81") == 1
     params.write_text(text.replace("GRAVITY = 9.81", "GRAVITY = 9.80"))
-    code = "import sys; from vbi_cosim.fmus.build import build_fmus; build_fmus(sys.argv[1])"
+    code = ("import sys; from pathlib import Path; from vbi_cosim.fmus import build; "
+            "build.core_dir = lambda: Path(sys.argv[2]); build.build_fmus(sys.argv[1])")
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    done = subprocess.run([sys.executable, "-c", code, str(tmp_path / "other")],
-                          cwd=tree, env=env, capture_output=True, text=True, timeout=300)
+    done = subprocess.run([sys.executable, "-c", code, str(tmp_path / "other"), str(core)],
+                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     other = tmp_path / "other" / "HalfCarVehicle.fmu"
     r = _host([built[interface.VEHICLE], other], tmp_path)

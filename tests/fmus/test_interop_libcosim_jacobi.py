@@ -39,7 +39,7 @@ def _scenario():
     """Teesta + H20-44 made cheap and not trivial: 10 elements, 4 modes, a class C
     road (the RoadProfile FMU matters and the contact forces vary by ~40 %),
     5 m approach, 10 ms (272 steps)."""
-    from vbi_cosim.presets import teesta
+    from vbi_cosim.core.presets import teesta
     s = teesta()
     return dataclasses.replace(
         s, bridge=dataclasses.replace(s.bridge, modes=4, elements=10),

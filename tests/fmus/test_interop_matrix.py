@@ -51,7 +51,7 @@ H = 0.002
 
 
 def _scenario(step=H):
-    from vbi_cosim.presets import teesta
+    from vbi_cosim.core.presets import teesta
     s = teesta()
     return dataclasses.replace(s, road=dataclasses.replace(s.road, road_class="A-B"),
                                run=dataclasses.replace(s.run, time_step=step))
@@ -366,7 +366,7 @@ def test_input_timing_over_a_sharp_bump_in_fmpy(built, tmp_path):
     moves by < 0.02 %. Measured, same bump: 5.8 % at h = 0.5 ms; substeps = 4
     changes nothing (the lag is in the inputs, not in the integration)."""
     from vbi_cosim.fmus.interface import scenario_parameters
-    from vbi_cosim.presets import teesta
+    from vbi_cosim.core.presets import teesta
     x = np.arange(-12.0, 70.0, 0.01)
     bump = np.where(np.abs(x - 2.0) < 0.25, 0.01 * (1 + np.cos(2 * np.pi * (x - 2.0) / 0.5)),
                     0.0)
@@ -399,7 +399,7 @@ FIVE_AXLE_SIGNALS = {"midspan": ("bridge", "midspan_deflection"),
 def _five_axle_maxima(scenario, r_or_t, signals=None):
     """|midspan| maximum and each axle's |contact force| maximum while it is on
     the span, from a Result or from (times, {label: samples})."""
-    from vbi_cosim.crossing import traffic_model, wheel_kinematics
+    from vbi_cosim.core.crossing import traffic_model, wheel_kinematics
     if signals is None:
         t = r_or_t.t
         signals = {"midspan": r_or_t["midspan_displacement"],

@@ -9,7 +9,7 @@ STEP = 2e-3
 
 @pytest.fixture(scope="module")
 def libcosim_run(built, tmp_path_factory):
-    from vbi_cosim.presets import teesta
+    from vbi_cosim.core.presets import teesta
     from vbi_cosim.fmus.interface import crossing_time
     from vbi_cosim.fmus.libcosim_run import run_ssp
     from vbi_cosim.fmus.ssp_export import write_ssp
@@ -55,8 +55,8 @@ def test_libcosim_agrees_with_the_monolithic_solver_within_0_1_percent(libcosim_
     monolithic Newmark solver at the same step: measured 0.019 % on the midspan
     peak at 2 ms (0.0095 % at 1 ms: first order in the step)."""
     from dataclasses import replace
-    from vbi_cosim.crossing import crossing
-    from vbi_cosim.monolithic import simulate_vbi
+    from vbi_cosim.core.crossing import crossing
+    from vbi_cosim.core.monolithic import simulate_vbi
     scenario, r = libcosim_run
     s = replace(scenario, run=replace(scenario.run, time_step=STEP))
     m = simulate_vbi(crossing(s))

@@ -106,7 +106,7 @@ def test_road_dependencies(built):
 
 
 def test_start_values_are_the_teesta_preset():
-    from vbi_cosim.presets import teesta
+    from vbi_cosim.core.presets import teesta
     expected = interface.scenario_parameters(teesta())
     for comp, model in interface.COMPONENTS.items():
         for pname, value in expected[comp].items():

@@ -18,8 +18,8 @@ import pytest
 from vbi_cosim.fmus import interface
 from vbi_cosim.fmus.build import ensure_fmus
 from vbi_cosim.fmus.ssp_export import stop_time_on_grid, write_ssp
-from vbi_cosim import presets
-from vbi_cosim.road import road_profile
+from vbi_cosim.core import presets
+from vbi_cosim.core.road import road_profile
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 SSC = "{http://ssp-standard.org/SSP1/SystemStructureCommon}"

@@ -12,7 +12,7 @@ import time
 import pytest
 
 from vbi_cosim.fmus.ssp_export import write_ssp
-from vbi_cosim import presets
+from vbi_cosim.core import presets
 
 EXE = shutil.which("vbi-cosim")
 

@@ -28,7 +28,7 @@ def test_general_master_imports_no_vbi_code():
     def bridge_specific(m):
         if m.startswith("vbi_cosim.master"):
             return m.startswith("vbi_cosim.master.vbi")
-        return m.split(".")[0] == "vbi_cosim" and m != "vbi_cosim.results"
+        return m.split(".")[0] == "vbi_cosim" and m != "vbi_cosim.core.results"
     bad = [(p.name, m) for p in GENERAL for m, _ in imports(p) if bridge_specific(m)]
     assert bad == []
 

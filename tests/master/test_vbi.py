@@ -17,7 +17,7 @@ NAMES = ("midspan_displacement", "front_displacement", "rear_displacement", "fro
 
 
 def scenario(road_class="none", h=H):
-    from vbi_cosim import presets
+    from vbi_cosim.core import presets
     s = presets.teesta()
     return dataclasses.replace(s, run=dataclasses.replace(s.run, time_step=h),
                                road=dataclasses.replace(s.road, road_class=road_class, seed=3))
@@ -40,7 +40,7 @@ def rel_error(a, b):
                                                  ("C", "fmu")])
 def test_iterative_equals_monolithic(fmu_dir, road, roughness_from):
     from vbi_cosim.master.vbi import simulate
-    from vbi_cosim.monolithic import simulate as monolithic
+    from vbi_cosim.core.monolithic import simulate as monolithic
     s = scenario(road)
     mono = monolithic(s)
     r = simulate(s, coupling="iterative", tolerance=1e-10, roughness_from=roughness_from,

@@ -3,7 +3,7 @@ solver of the same scenario (the independent truth: one Newmark system of all
 DOFs, ``vbi_cosim.solvers``).
 
 Iterated to convergence at the same step, the partitioned scheme is the
-monolithic one (``vbi_cosim.subsystems``): for the 5-axle truck (tyre dashpots:
+monolithic one (``vbi_cosim.core.subsystems``): for the 5-axle truck (tyre dashpots:
 the vehicle takes the deck and road rates under its wheels) and for two trucks
 meeting on two lanes in opposite directions, every array both solvers give must
 agree to 1e-8 relative (measured: ~1e-10, the coupling tolerance).
@@ -23,8 +23,8 @@ import dataclasses
 
 import numpy as np
 
-from vbi_cosim import presets
-from vbi_cosim.params import Axle, Body, Bridge, PlanarVehicle, Road, Run, Scenario, TrafficVehicle
+from vbi_cosim.core import presets
+from vbi_cosim.core.params import Axle, Body, Bridge, PlanarVehicle, Road, Run, Scenario, TrafficVehicle
 from vbi_cosim.solvers import solve
 
 

@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from vbi_cosim import beam
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.params import Bridge
-from vbi_cosim.presets import teesta_bridge
+from vbi_cosim.core import beam
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.params import Bridge
+from vbi_cosim.core.presets import teesta_bridge
 
 
 def analytic_frequencies(b: Bridge, n):

@@ -8,10 +8,10 @@ import pytest
 import scipy.optimize
 
 from vbi_cosim import codes
-from vbi_cosim.load_effects import output_points
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.params import Body, Axle, PlanarVehicle, SprungMass
-from vbi_cosim.presets import continuous_3_bridge, h20_44, hs20_44, teesta_bridge, vehicle_preset
+from vbi_cosim.core.load_effects import output_points
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.params import Body, Axle, PlanarVehicle, SprungMass
+from vbi_cosim.core.presets import continuous_3_bridge, h20_44, hs20_44, teesta_bridge, vehicle_preset
 
 
 def aashto_by_hand(metres):

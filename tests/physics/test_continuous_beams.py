@@ -13,9 +13,9 @@ import pytest
 import scipy.linalg
 from scipy.optimize import brentq
 
-from vbi_cosim import beam
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.params import Bridge, Girder, Segment
+from vbi_cosim.core import beam
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.params import Bridge, Girder, Segment
 
 EI, M = 2.0e10, 1.0e4          # N m^2, kg/m
 

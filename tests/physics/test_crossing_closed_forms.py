@@ -5,10 +5,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vbi_cosim.crossing import crossing
-from vbi_cosim.monolithic import simulate_moving_loads, simulate_vbi, static_crossing
-from vbi_cosim.params import GRAVITY, Bridge, Road, Run, Scenario, SprungMass
-from vbi_cosim.presets import teesta
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.monolithic import simulate_moving_loads, simulate_vbi, static_crossing
+from vbi_cosim.core.params import GRAVITY, Bridge, Road, Run, Scenario, SprungMass
+from vbi_cosim.core.presets import teesta
 
 
 def moving_force_midspan(t, p, b: Bridge, v, terms=199):

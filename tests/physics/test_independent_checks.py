@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 
 from vbi_cosim import metrics, montecarlo
-from vbi_cosim.crossing import crossing
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.monolithic import simulate_moving_loads, simulate_vbi, static_crossing
-from vbi_cosim.newmark import NewmarkCoefficients, State
-from vbi_cosim.params import GRAVITY, Road, Run, Scenario, SprungMass
-from vbi_cosim.presets import teesta, teesta_bridge
-from vbi_cosim.road import random_profiles
-from vbi_cosim.subsystems import BridgeSubsystem
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.monolithic import simulate_moving_loads, simulate_vbi, static_crossing
+from vbi_cosim.core.newmark import NewmarkCoefficients, State
+from vbi_cosim.core.params import GRAVITY, Road, Run, Scenario, SprungMass
+from vbi_cosim.core.presets import teesta, teesta_bridge
+from vbi_cosim.core.road import random_profiles
+from vbi_cosim.core.subsystems import BridgeSubsystem
 
 ZETA = 0.05
 

@@ -10,13 +10,13 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from vbi_cosim import crossing as crossing_mod
-from vbi_cosim.load_effects import (effect_arrays, governing_impact_factor, load_effects,
+from vbi_cosim.core import crossing as crossing_mod
+from vbi_cosim.core.load_effects import (effect_arrays, governing_impact_factor, load_effects,
                                     output_points, point_summary, with_load_effects)
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.monolithic import simulate_moving_loads, static_crossing, simulate_vbi
-from vbi_cosim.params import KMH, Bridge, Girder, Road, Run, Scenario
-from vbi_cosim.presets import h20_44
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.monolithic import simulate_moving_loads, static_crossing, simulate_vbi
+from vbi_cosim.core.params import KMH, Bridge, Girder, Road, Run, Scenario
+from vbi_cosim.core.presets import h20_44
 
 EI, M = 2.0e10, 1.0e4
 
@@ -282,8 +282,8 @@ def test_point_summary_and_governing_sign():
 
 
 def test_crossing_load_effects_adds_arrays_and_leaves_the_rest():
-    from vbi_cosim.load_effects import crossing_load_effects
-    from vbi_cosim.presets import continuous_3
+    from vbi_cosim.core.load_effects import crossing_load_effects
+    from vbi_cosim.core.presets import continuous_3
     scenario = replace(continuous_3(), road=Road("A-B", seed=2, approach=10.0))
     c = crossing_mod.crossing(scenario)
     run, static = simulate_vbi(c), static_crossing(c)
@@ -309,7 +309,7 @@ def test_dynamic_moments_converge_with_modes_only_with_the_correction():
     pier moments with 10 and 20 modes against 40 modes of the same mesh (corrected).
     Corrected: within 0.5 % at the default 10 modes (observed 0.01 %); plain modal
     sum: about 5 % and 2 % off, shrinking only slowly with more modes."""
-    from vbi_cosim.presets import continuous_3
+    from vbi_cosim.core.presets import continuous_3
     base = replace(continuous_3(), road=Road("A-B", seed=1), run=Run(speed=80 * KMH))
     out = {}
     for n in (10, 20, 40):

@@ -6,13 +6,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vbi_cosim import beam
-from vbi_cosim.crossing import crossing
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.modes_file import read_modes, write_modes
-from vbi_cosim.monolithic import simulate_vbi
-from vbi_cosim.params import KMH, Bridge, Girder, Road, Run, Scenario
-from vbi_cosim.presets import h20_44
+from vbi_cosim.core import beam
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.modes_file import read_modes, write_modes
+from vbi_cosim.core.monolithic import simulate_vbi
+from vbi_cosim.core.params import KMH, Bridge, Girder, Road, Run, Scenario
+from vbi_cosim.core.presets import h20_44
 
 EI, M = 2.0e10, 1.2e4
 
@@ -170,7 +170,7 @@ def test_docs_example_is_a_valid_file(tmp_path):
 def test_load_effects_of_imported_modes_match_the_beam_plain_sums(tmp_path):
     """Our beam's modal moments written to the file: the imported path gives the
     beam path's plain modal sums of the midspan deflections and the pier moment."""
-    from vbi_cosim.load_effects import effect_arrays, load_effects
+    from vbi_cosim.core.load_effects import effect_arrays, load_effects
     bridge = continuous()
     beam_effects = load_effects(bridge, modal_basis(bridge))
     moments = {name: (x, beam_effects.modal[beam_effects.keys.index((name, "moment"))])

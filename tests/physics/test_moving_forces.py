@@ -7,9 +7,9 @@ import pytest
 
 from test_crossing_closed_forms import moving_force_midspan
 from test_planar_vehicle import articulated, three_axle_rigid
-from vbi_cosim.crossing import crossing
-from vbi_cosim.monolithic import integrate_modal, simulate_moving_loads, simulate_vbi
-from vbi_cosim.params import Axle, Body, Bridge, PlanarVehicle, Road, Run, Scenario
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.monolithic import integrate_modal, simulate_moving_loads, simulate_vbi
+from vbi_cosim.core.params import Axle, Body, Bridge, PlanarVehicle, Road, Run, Scenario
 
 
 def undamped_beam() -> Bridge:
@@ -78,8 +78,8 @@ def test_batched_monte_carlo_equals_the_monolithic_solver_for_five_axles():
     """The batched path (shared step operators, many roughness realisations) and
     the per-crossing solver, for the 5-axle truck with tyre damping."""
     from vbi_cosim.montecarlo import simulate_maxima
-    from vbi_cosim.presets import eu_5_axle, teesta
-    from vbi_cosim.road import random_profiles
+    from vbi_cosim.core.presets import eu_5_axle, teesta
+    from vbi_cosim.core.road import random_profiles
     s = replace(teesta(), vehicle=eu_5_axle(), road=Road(road_class="A-B", seed=1,
                                                          approach=20.0))
     profiles = random_profiles(s.road, [1, 2, 3])

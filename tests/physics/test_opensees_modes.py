@@ -20,13 +20,13 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from vbi_cosim import beam
+from vbi_cosim.core import beam
 from vbi_cosim.cli.main import main
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.monolithic import simulate
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.monolithic import simulate
 from vbi_cosim.opensees_modes import parse_deck_line, parse_node_tags
-from vbi_cosim.params import KMH, Girder, Road, Run, Scenario
-from vbi_cosim.presets import h20_44, teesta_bridge
+from vbi_cosim.core.params import KMH, Girder, Road, Run, Scenario
+from vbi_cosim.core.presets import h20_44, teesta_bridge
 
 EXAMPLE = Path(__file__).parents[2] / "docs" / "examples" / "opensees_teesta.py"
 EPS = np.finfo(float).eps
@@ -107,8 +107,8 @@ def check_moments(bridge, path, ours, tol):
     """The file's modal moments against our beam's (load_effects: element end
     forces), sign-aligned by the shapes, to the round-off bound tol times the
     moment scale of mode n, EI k_n^2 sqrt(2 / (m L)) (k_n^4 = m omega_n^2 / EI)."""
-    from vbi_cosim.load_effects import load_effects
-    from vbi_cosim.modes_file import read_modes
+    from vbi_cosim.core.load_effects import load_effects
+    from vbi_cosim.core.modes_file import read_modes
     data = read_modes(str(path), imported(bridge, path))
     effects = load_effects(bridge, ours)
     sign = np.sign(np.sum(data.shapes[:, :ours.n_modes] * ours.nodal[0::2], axis=0))

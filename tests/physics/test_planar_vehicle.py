@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from vbi_cosim.crossing import crossing
+from vbi_cosim.core.crossing import crossing
 from vbi_cosim.metrics import axle_summary
-from vbi_cosim.monolithic import simulate_vbi
-from vbi_cosim.params import GRAVITY, Axle, Body, PlanarVehicle, Road, Run, Scenario
-from vbi_cosim.presets import eu_5_axle, h20_44, hs20_44, teesta, teesta_bridge
-from vbi_cosim.vehicle import (constraint_matrix, planar_matrices, static_axle_loads,
+from vbi_cosim.core.monolithic import simulate_vbi
+from vbi_cosim.core.params import GRAVITY, Axle, Body, PlanarVehicle, Road, Run, Scenario
+from vbi_cosim.core.presets import eu_5_axle, h20_44, hs20_44, teesta, teesta_bridge
+from vbi_cosim.core.vehicle import (constraint_matrix, planar_matrices, static_axle_loads,
                                vehicle_model)
 
 
@@ -251,7 +251,7 @@ def test_articulated_free_vibration_conserves_energy():
     """Undamped, on a rigid road: the Newmark average-acceleration step conserves
     1/2 v'Mv + 1/2 u'Ku of a linear system exactly; here with the reduced matrices
     that carry the pin."""
-    from vbi_cosim.newmark import LinearNewmark, NewmarkCoefficients
+    from vbi_cosim.core.newmark import LinearNewmark, NewmarkCoefficients
     v = articulated(3)
     m, _, k = planar_matrices(v)
     nm = LinearNewmark(m, np.zeros_like(m), k, NewmarkCoefficients(1e-3, 0.25, 0.5))

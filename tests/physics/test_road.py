@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from vbi_cosim.params import Road
-from vbi_cosim.road import (N0, gd_n0, harmonics, paper_amplitude, psd, random_profile)
+from vbi_cosim.core.params import Road
+from vbi_cosim.core.road import (N0, gd_n0, harmonics, paper_amplitude, psd, random_profile)
 
 
 def test_class_values_of_iso_8608():
@@ -78,7 +78,7 @@ def test_nyquist_limit_is_enforced():
 
 
 def test_elevation_is_numpy_interp_bit_for_bit_periodic_and_measured():
-    from vbi_cosim.road import RoadProfile
+    from vbi_cosim.core.road import RoadProfile
     rng = np.random.default_rng(3)
     p = random_profile(Road(road_class="E", seed=5))
     x = np.concatenate([rng.uniform(-250.0, 400.0, 5000), [-1e-20, 0.0, p.period, 2 * p.period]])
@@ -91,7 +91,7 @@ def test_elevation_is_numpy_interp_bit_for_bit_periodic_and_measured():
 
 
 def test_slope_is_that_of_the_interval_right_of_x():
-    from vbi_cosim.road import RoadProfile
+    from vbi_cosim.core.road import RoadProfile
     xs = np.array([0.0, 1.0, 3.0, 4.0])
     rs = np.array([0.0, 2.0, 1.0, 5.0])
     m = RoadProfile(x=xs, elevation_samples=rs, period=None)
@@ -104,7 +104,7 @@ def test_slope_is_that_of_the_interval_right_of_x():
 
 
 def test_interpolate_of_stacked_samples_is_each_profile_alone():
-    from vbi_cosim.road import interpolate, random_profiles
+    from vbi_cosim.core.road import interpolate, random_profiles
     profiles = random_profiles(Road(road_class="C", seed=0), [1, 2, 3])
     x = np.random.default_rng(0).uniform(-60.0, 120.0, (400, 2))
     grid = profiles[0].grid

@@ -3,11 +3,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from vbi_cosim.crossing import crossing
-from vbi_cosim.monolithic import integrate_vbi
-from vbi_cosim.newmark import NewmarkCoefficients
-from vbi_cosim.presets import teesta
-from vbi_cosim.subsystems import BridgeSubsystem, VehicleSubsystem
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.monolithic import integrate_vbi
+from vbi_cosim.core.newmark import NewmarkCoefficients
+from vbi_cosim.core.presets import teesta
+from vbi_cosim.core.subsystems import BridgeSubsystem, VehicleSubsystem
 
 
 def test_iterated_partition_equals_monolithic_on_a_rough_deck():

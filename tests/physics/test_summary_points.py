@@ -6,13 +6,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vbi_cosim.crossing import crossing
-from vbi_cosim.load_effects import crossing_load_effects
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.load_effects import crossing_load_effects
 from vbi_cosim.metrics import EFFECTS_CORRECTED, summary
-from vbi_cosim.monolithic import simulate_vbi, static_crossing
-from vbi_cosim.params import KMH, Girder, Road, Run, Scenario
-from vbi_cosim.presets import h20_44
-from vbi_cosim.results import Result
+from vbi_cosim.core.monolithic import simulate_vbi, static_crossing
+from vbi_cosim.core.params import KMH, Girder, Road, Run, Scenario
+from vbi_cosim.core.presets import h20_44
+from vbi_cosim.core.results import Result
 
 
 def two_span_run():
@@ -70,7 +70,7 @@ def test_a_result_without_modal_coordinates_gets_them_reintegrated():
 
 
 def test_a_single_span_with_an_odd_mesh_says_why_it_has_no_points():
-    from vbi_cosim.presets import teesta
+    from vbi_cosim.core.presets import teesta
     s = teesta()
     s = replace(s, bridge=replace(s.bridge, elements=15, modes=4),
                 run=replace(s.run, time_step=0.005))

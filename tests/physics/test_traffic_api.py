@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 
 from test_planar_vehicle import three_axle_rigid
-from vbi_cosim.crossing import crossing
-from vbi_cosim.monolithic import simulate, static_crossing
-from vbi_cosim.params import Bridge, Road, Run, Scenario, SprungMass, TrafficVehicle
-from vbi_cosim.presets import eu_5_axle, h20_44, teesta
-from vbi_cosim.road import lane_road, lane_seed, road_profile
-from vbi_cosim.unilateral import simulate_vbi_unilateral
-from vbi_cosim.vehicle import combine, vehicle_model
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.monolithic import simulate, static_crossing
+from vbi_cosim.core.params import Bridge, Road, Run, Scenario, SprungMass, TrafficVehicle
+from vbi_cosim.core.presets import eu_5_axle, h20_44, teesta
+from vbi_cosim.core.road import lane_road, lane_seed, road_profile
+from vbi_cosim.core.unilateral import simulate_vbi_unilateral
+from vbi_cosim.core.vehicle import combine, vehicle_model
 
 
 def small(vehicle=None, **run) -> Scenario:

@@ -5,8 +5,8 @@ import tomllib
 import pytest
 
 from vbi_cosim.config import ConfigError, scenario_from_dict, scenario_to_toml
-from vbi_cosim.params import KMH, SprungMass, TrafficVehicle
-from vbi_cosim.presets import hs20_44, teesta
+from vbi_cosim.core.params import KMH, SprungMass, TrafficVehicle
+from vbi_cosim.core.presets import hs20_44, teesta
 
 TABLES = [{"preset": "h20-44"},
           {"preset": "hs20-44", "headway": 20.0, "speed_kmh": 60},

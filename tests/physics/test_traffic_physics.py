@@ -10,13 +10,13 @@ import pytest
 from test_crossing_closed_forms import moving_force_midspan
 from test_moving_forces import undamped_beam
 from test_planar_vehicle import articulated, three_axle_rigid
-from vbi_cosim.crossing import crossing
-from vbi_cosim.monolithic import simulate_moving_loads, simulate_vbi
-from vbi_cosim.params import (Axle, Body, Bridge, PlanarVehicle, Road, Run, Scenario,
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.monolithic import simulate_moving_loads, simulate_vbi
+from vbi_cosim.core.params import (Axle, Body, Bridge, PlanarVehicle, Road, Run, Scenario,
                               TrafficVehicle)
-from vbi_cosim.presets import h20_44
-from vbi_cosim.road import lane_road, road_profile
-from vbi_cosim.unilateral import simulate_vbi_unilateral
+from vbi_cosim.core.presets import h20_44
+from vbi_cosim.core.road import lane_road, road_profile
+from vbi_cosim.core.unilateral import simulate_vbi_unilateral
 
 L = 50.0
 SPEED = 22.0

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from vbi_cosim.crossing import crossing
+from vbi_cosim.core.crossing import crossing
 from vbi_cosim.metrics import axle_summary, wheel_lift_off
-from vbi_cosim.monolithic import simulate_vbi
-from vbi_cosim.params import GRAVITY, Axle, Body, Bridge, PlanarVehicle, Road, Run, Scenario
-from vbi_cosim.presets import h20_44, teesta
-from vbi_cosim.road import RoadProfile
-from vbi_cosim.unilateral import simulate_vbi_unilateral
+from vbi_cosim.core.monolithic import simulate_vbi
+from vbi_cosim.core.params import GRAVITY, Axle, Body, Bridge, PlanarVehicle, Road, Run, Scenario
+from vbi_cosim.core.presets import h20_44, teesta
+from vbi_cosim.core.road import RoadProfile
+from vbi_cosim.core.unilateral import simulate_vbi_unilateral
 
 SPEED = 20.0
 APPROACH = 30.0
@@ -229,8 +229,8 @@ def test_five_axle_truck_with_tyre_damping_on_a_rough_deck():
     """Many switches, some at the end of a step (a zero-length rest of the step
     once broke the run): finite results, forces never negative, every lift-off
     followed by a touchdown or the end of the run."""
-    from vbi_cosim.params import KMH
-    from vbi_cosim.presets import eu_5_axle
+    from vbi_cosim.core.params import KMH
+    from vbi_cosim.core.presets import eu_5_axle
     s = replace(teesta(), vehicle=eu_5_axle(), road=Road(road_class="D-E", seed=2),
                 run=Run(speed=100 * KMH))
     r = simulate_vbi_unilateral(crossing(s))
@@ -262,8 +262,8 @@ def test_the_linear_march_up_to_the_first_pull_changes_nothing():
     """The solver's shortcut (linear march until a linear tyre would pull, event
     located steps from there) against the event-located run from t = 0: the
     same events and states to round-off, on a run with many lift-offs."""
-    from vbi_cosim.monolithic import integrate_vbi
-    from vbi_cosim.unilateral import integrate_vbi_unilateral
+    from vbi_cosim.core.monolithic import integrate_vbi
+    from vbi_cosim.core.unilateral import integrate_vbi_unilateral
     s = replace(teesta(), road=Road(road_class="D-E", seed=1, approach=20.0),
                 run=Run(speed=22.0, time_step=2e-3))
     c = crossing(s)
@@ -296,7 +296,7 @@ def test_linear_operators_of_another_road_give_the_same_run():
     """The step operators depend on the kinematics, not on the road: a lifting D-E
     crossing re-run with the operators built for another seed's road is the run
     with its own operators, bit for bit."""
-    from vbi_cosim.coupled import coupled_constant_matrices, operator_chunks
+    from vbi_cosim.core.coupled import coupled_constant_matrices, operator_chunks
 
     base = teesta()
     mine, other = (crossing(replace(base, road=replace(base.road, road_class="D-E",

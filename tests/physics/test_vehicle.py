@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from vbi_cosim.params import GRAVITY, HalfCar
-from vbi_cosim.presets import h20_44
-from vbi_cosim.vehicle import half_car_matrices, static_axle_loads, vehicle_model
+from vbi_cosim.core.params import GRAVITY, HalfCar
+from vbi_cosim.core.presets import h20_44
+from vbi_cosim.core.vehicle import half_car_matrices, static_axle_loads, vehicle_model
 
 
 def potential_energy(v: HalfCar, u):

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from vbi_cosim.params import GRAVITY, HalfCar, PlanarVehicle
-from vbi_cosim.presets import VEHICLE_PRESETS, eu_5_axle, hl93_truck, hs20_44, vehicle_preset
-from vbi_cosim.vehicle import planar_matrices, static_axle_loads, vehicle_model
+from vbi_cosim.core.params import GRAVITY, HalfCar, PlanarVehicle
+from vbi_cosim.core.presets import VEHICLE_PRESETS, eu_5_axle, hl93_truck, hs20_44, vehicle_preset
+from vbi_cosim.core.vehicle import planar_matrices, static_axle_loads, vehicle_model
 
 
 def determinate_loads_by_hand(v: PlanarVehicle) -> np.ndarray:

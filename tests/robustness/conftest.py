@@ -14,8 +14,8 @@ import sys
 import pytest
 
 from vbi_cosim.config import scenario_to_dict
-from vbi_cosim.params import Bridge, HalfCar, Road, Run, SprungMass
-from vbi_cosim.presets import teesta
+from vbi_cosim.core.params import Bridge, HalfCar, Road, Run, SprungMass
+from vbi_cosim.core.presets import teesta
 
 ENTRY_POINT = shutil.which("vbi-cosim")
 

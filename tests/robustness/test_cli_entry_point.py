@@ -124,7 +124,7 @@ def test_entry_point_good_measured_profile_runs(tmp_path):
 
 def test_library_measured_profile_messages(tmp_path):
     """The same bad files through the library: ValueError, never numpy's own errors."""
-    from vbi_cosim.road import measured_profile
+    from vbi_cosim.core.road import measured_profile
     for case, (content, expected) in CSV_CASES.items():
         if case == "too short":
             continue

@@ -26,10 +26,10 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from vbi_cosim.config import scenario_from_dict
-from vbi_cosim.crossing import crossing, step_count
+from vbi_cosim.core.crossing import crossing, step_count
 from vbi_cosim.metrics import summary
-from vbi_cosim.monolithic import simulate, static_crossing
-from vbi_cosim.presets import teesta
+from vbi_cosim.core.monolithic import simulate, static_crossing
+from vbi_cosim.core.presets import teesta
 
 from .conftest import assert_clean_error, coarse_doc, names_a_field, to_toml
 

@@ -36,11 +36,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vbi_cosim.crossing import crossing
+from vbi_cosim.core.crossing import crossing
 from vbi_cosim.metrics import summary, wheel_lift_off
-from vbi_cosim.monolithic import simulate, static_crossing
-from vbi_cosim.presets import teesta
-from vbi_cosim.results import Result
+from vbi_cosim.core.monolithic import simulate, static_crossing
+from vbi_cosim.core.presets import teesta
+from vbi_cosim.core.results import Result
 
 from .conftest import run_entry_point
 

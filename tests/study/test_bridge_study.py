@@ -73,9 +73,9 @@ def test_points_im_is_the_governing_ratio_of_the_runs(girder_study):
     """The table's IM recomputed from independent crossings of the same seeds."""
     from dataclasses import replace
 
-    from vbi_cosim.crossing import crossing
-    from vbi_cosim.load_effects import crossing_load_effects
-    from vbi_cosim.monolithic import simulate_vbi, static_crossing
+    from vbi_cosim.core.crossing import crossing
+    from vbi_cosim.core.load_effects import crossing_load_effects
+    from vbi_cosim.core.monolithic import simulate_vbi, static_crossing
     from vbi_cosim.study import load_study_config
     from vbi_cosim.study.scenarios import realisation_seeds
     out, _ = girder_study
@@ -109,11 +109,11 @@ def test_moment_convergence_shows_the_correction(girder_study):
 
 
 def test_study_runs_on_imported_modes(tmp_path):
-    from vbi_cosim import beam
+    from vbi_cosim.core import beam
     from vbi_cosim.cli.main import main
-    from vbi_cosim.modal import modal_basis
-    from vbi_cosim.modes_file import write_modes
-    from vbi_cosim.presets import continuous_3_bridge
+    from vbi_cosim.core.modal import modal_basis
+    from vbi_cosim.core.modes_file import write_modes
+    from vbi_cosim.core.presets import continuous_3_bridge
     girder = continuous_3_bridge()
     basis = modal_basis(girder)
     write_modes(tmp_path / "modes.csv", beam.mesh(girder).nodes, basis.frequencies_hz, 0.05,

@@ -9,10 +9,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vbi_cosim.crossing import crossing
+from vbi_cosim.core.crossing import crossing
 from vbi_cosim.metrics import contact_force_increase, impact_factors
-from vbi_cosim.monolithic import simulate_moving_loads, simulate_vbi, static_crossing
-from vbi_cosim.params import KMH
+from vbi_cosim.core.monolithic import simulate_moving_loads, simulate_vbi, static_crossing
+from vbi_cosim.core.params import KMH
 
 from .conftest import study_toml
 

@@ -145,10 +145,10 @@ def test_tasks_group_one_speed_and_change_no_number(write_config, tmp_path):
 
 
 def test_records_from_maxima_equal_records_of_results(cases):
-    from vbi_cosim import batched
-    from vbi_cosim.crossing import crossing
-    from vbi_cosim.modal import modal_basis
-    from vbi_cosim.monolithic import static_crossing
+    from vbi_cosim.montecarlo import seeds as batched
+    from vbi_cosim.core.crossing import crossing
+    from vbi_cosim.core.modal import modal_basis
+    from vbi_cosim.core.monolithic import static_crossing
     from vbi_cosim.study import runner
     case = [c for c in cases if c.kind == "rough"][0]
     first = case.realisation(0)
@@ -174,7 +174,7 @@ def test_an_edited_profile_file_changes_the_cache_key(tmp_path):
     path: an edited measured profile must not reuse the cached result."""
     from dataclasses import replace
 
-    from vbi_cosim.presets import teesta
+    from vbi_cosim.core.presets import teesta
     from vbi_cosim.study.scenarios import Case
 
     profile = tmp_path / "road.csv"

@@ -9,7 +9,7 @@ import os
 
 import pytest
 
-from vbi_cosim.params import GRAVITY
+from vbi_cosim.core.params import GRAVITY
 
 # Two scenarios that differ from the preset in span, bridge, vehicle and speeds.
 HALF_CAR = """
@@ -187,7 +187,7 @@ def test_negative_im_is_explained(general):
 def test_the_paper_comparison_needs_the_papers_bridge_vehicle_and_speeds():
     from dataclasses import replace
 
-    from vbi_cosim.presets import teesta
+    from vbi_cosim.core.presets import teesta
     from vbi_cosim.study import StudySettings
     from vbi_cosim.study.paper import is_paper_scenario
 

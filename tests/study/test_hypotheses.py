@@ -9,14 +9,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vbi_cosim.batched import simulate_seeds
-from vbi_cosim.crossing import crossing
-from vbi_cosim.monolithic import static_crossing
-from vbi_cosim.presets import h20_44, teesta
+from vbi_cosim.montecarlo.seeds import simulate_seeds
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.monolithic import static_crossing
+from vbi_cosim.core.presets import h20_44, teesta
 from vbi_cosim.study import hypotheses as h
 from vbi_cosim.study.hypotheses.models import vehicle_matrices
 from vbi_cosim.study.scenarios import realisation_seeds
-from vbi_cosim.vehicle import half_car_matrices
+from vbi_cosim.core.vehicle import half_car_matrices
 
 from .conftest import study_toml
 

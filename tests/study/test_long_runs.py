@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import pytest
 
-from vbi_cosim.crossing import step_count
+from vbi_cosim.core.crossing import step_count
 from vbi_cosim.study import estimate as est
 from vbi_cosim.study.scenarios import study_cases
 

@@ -61,7 +61,7 @@ def _fake_cosim(fail):
     def solver(scenario, **options):
         if fail:
             raise RuntimeError("FMU build failed")
-        from vbi_cosim.monolithic import simulate
+        from vbi_cosim.core.monolithic import simulate
         r = simulate(scenario)
         r.info["coupling"] = options["coupling"]
         return r

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from vbi_cosim.config import ConfigError
-from vbi_cosim.crossing import crossing
+from vbi_cosim.core.crossing import crossing
 from vbi_cosim.metrics import impact_factors
-from vbi_cosim.monolithic import static_crossing
-from vbi_cosim.params import KMH, Bridge, Girder, Road, Run, Scenario, TrafficVehicle
-from vbi_cosim.presets import h20_44, vehicle_preset
+from vbi_cosim.core.monolithic import static_crossing
+from vbi_cosim.core.params import KMH, Bridge, Girder, Road, Run, Scenario, TrafficVehicle
+from vbi_cosim.core.presets import h20_44, vehicle_preset
 from vbi_cosim.solvers import solve
 from vbi_cosim.study.scenarios import realisation_seed
 from vbi_cosim.study.traffic import CLEAR_GAP, TRAFFIC, convoy, meeting

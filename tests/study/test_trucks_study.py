@@ -9,9 +9,9 @@ from dataclasses import replace
 
 import pytest
 
-from vbi_cosim.crossing import crossing
+from vbi_cosim.core.crossing import crossing
 from vbi_cosim.metrics import impact_factors
-from vbi_cosim.monolithic import simulate_vbi, static_crossing
+from vbi_cosim.core.monolithic import simulate_vbi, static_crossing
 from vbi_cosim.study.scenarios import realisation_seed
 
 STUDY = """
@@ -72,8 +72,8 @@ def test_lifted_realisations_are_unilateral_runs(truck_study):
     """The D-E records against the unilateral solver run here on the same seed,
     and not the linear tyre's numbers."""
     from vbi_cosim.config import load_config
-    from vbi_cosim.presets import teesta, vehicle_preset
-    from vbi_cosim.unilateral import simulate_vbi_unilateral
+    from vbi_cosim.core.presets import teesta, vehicle_preset
+    from vbi_cosim.core.unilateral import simulate_vbi_unilateral
     cfg, out, _ = truck_study
     base = replace(load_config(str(cfg), teesta()), vehicle=vehicle_preset("hs20-44"))
     recs = [r for r in rows(out, "realisations")

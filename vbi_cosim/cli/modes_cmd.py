@@ -4,7 +4,7 @@ from __future__ import annotations
 import os
 import sys
 
-from vbi_cosim.params import Bridge
+from vbi_cosim.core.params import Bridge
 
 DEFAULT_DAMPING = Bridge.__dataclass_fields__["damping_ratio"].default
 DEFAULT_MODES = Bridge.__dataclass_fields__["modes"].default

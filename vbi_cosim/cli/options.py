@@ -5,7 +5,7 @@ import argparse
 from contextlib import contextmanager
 from dataclasses import replace
 
-from vbi_cosim.params import CONTACTS
+from vbi_cosim.core.params import CONTACTS
 
 
 def add_scenario_options(p: argparse.ArgumentParser) -> None:
@@ -27,7 +27,7 @@ def with_vehicle(scenario, name: str | None):
     unknown name raises ValueError naming it and the allowed ones."""
     if name is None:
         return scenario
-    from vbi_cosim.presets import VEHICLE_PRESETS, vehicle_preset
+    from vbi_cosim.core.presets import VEHICLE_PRESETS, vehicle_preset
     if name not in VEHICLE_PRESETS:
         raise ValueError(f"--vehicle {name!r}: unknown vehicle preset; allowed: "
                          f"{', '.join(VEHICLE_PRESETS)}")
@@ -51,7 +51,7 @@ def add_run_overrides(p: argparse.ArgumentParser) -> None:
 def scenario_from_args(args):
     """The scenario of --preset/--config with the command-line overrides applied."""
     from vbi_cosim.config import resolve_scenario
-    from vbi_cosim.params import KMH
+    from vbi_cosim.core.params import KMH
 
     s = with_vehicle(resolve_scenario(args.config, args.preset),
                      getattr(args, "vehicle", None))

@@ -46,9 +46,9 @@ def run(args) -> int:
 
 def _simulate(args, scenario, options) -> int:
     from vbi_cosim import io
-    from vbi_cosim.crossing import crossing
+    from vbi_cosim.core.crossing import crossing
     from vbi_cosim.metrics import summary
-    from vbi_cosim.monolithic import static_crossing
+    from vbi_cosim.core.monolithic import static_crossing
     from vbi_cosim.solvers import solve
 
     c = crossing(scenario)
@@ -76,8 +76,8 @@ def _simulate(args, scenario, options) -> int:
 def traffic_label(scenario) -> str:
     """The vehicle's preset name (or model); for several vehicles their count and,
     per vehicle, name, direction, lane and speed [km/h]."""
-    from vbi_cosim.params import KMH
-    from vbi_cosim.presets import vehicle_label
+    from vbi_cosim.core.params import KMH
+    from vbi_cosim.core.presets import vehicle_label
     vehicles = scenario.vehicles
     if len(vehicles) == 1:
         return vehicle_label(scenario.vehicle)

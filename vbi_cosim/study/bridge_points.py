@@ -16,7 +16,7 @@ from dataclasses import replace
 import numpy as np
 
 from .. import codes
-from ..load_effects import (effect_arrays, effect_extremes, governing_ratio, load_effects,
+from ..core.load_effects import (effect_arrays, effect_extremes, governing_ratio, load_effects,
                             output_points)
 from .statistics import describe
 from .tables import Table
@@ -141,8 +141,8 @@ def run_effects(scenario, basis, static, source, seeds) -> dict:
     by one monolithic run per seed for a bridge other than a simple span (whose
     deflection IMs the study already has); for a simple span the entries are
     then left out."""
-    from ..crossing import crossing
-    from ..monolithic import simulate_vbi
+    from ..core.crossing import crossing
+    from ..core.monolithic import simulate_vbi
     base = crossing(scenario, basis=basis)
     if isinstance(source, list) or getattr(source, "effects", None) \
             or scenario.bridge.is_simple:
@@ -229,8 +229,8 @@ def moment_convergence(bridge, vehicle, mode_counts=CONVERGENCE_MODES, step: flo
     sum_n M_n q_n (q_n = p_n / omega_n^2) and the mode-acceleration form against
     the exact FE static moment (the largest magnitude of its governing sign),
     errors as fractions of it. Mode counts above the mesh's are skipped."""
-    from ..modal import modal_basis
-    from ..vehicle import static_axle_loads, vehicle_model
+    from ..core.modal import modal_basis
+    from ..core.vehicle import static_axle_loads, vehicle_model
     loads = static_axle_loads(vehicle)
     offsets = np.asarray(vehicle_model(vehicle).axle_offset)
     front = np.arange(0.0, bridge.span + offsets[-1] + step / 2, step)

@@ -13,8 +13,8 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from ..crossing import step_count
-from ..vehicle import vehicle_model
+from ..core.crossing import step_count
+from ..core.vehicle import vehicle_model
 from .scenarios import Case
 
 STEP_OVERHEAD_S = 3e-5

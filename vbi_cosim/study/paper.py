@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from dataclasses import fields
 
-from ..params import Scenario
-from ..presets import h20_44, teesta_bridge
+from ..core.params import Scenario
+from ..core.presets import h20_44, teesta_bridge
 
 TITLE = ("Dynamic Impact Factor Determination of an Existing Pre-stressed Concrete "
          "I-Girder Bridge Using Vehicle-Bridge Interaction Modelling")

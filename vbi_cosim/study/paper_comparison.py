@@ -5,7 +5,7 @@ numbers of this run. Differences are ours - paper in percentage points (pp).
 """
 from __future__ import annotations
 
-from ..params import KMH
+from ..core.params import KMH
 from . import paper
 from .analysis import Results, difference, percent
 from .scenario_facts import speed_parameter, vehicle_frequencies_hz, vehicle_mass

@@ -271,8 +271,8 @@ def static_envelope_data(scenario, points: int = 201) -> dict:
     """Envelope over all front-axle positions of the quasi-static deflection along the
     span [m, down positive] of the scenario's static reference loads
     (``run.static_loads``) on its modal basis, and the midspan history."""
-    from ..modal import modal_basis
-    from ..vehicle import static_axle_loads, vehicle_model
+    from ..core.modal import modal_basis
+    from ..core.vehicle import static_axle_loads, vehicle_model
 
     basis = modal_basis(scenario.bridge)
     veh = vehicle_model(scenario.vehicle)

@@ -12,8 +12,8 @@ from importlib import metadata
 
 from .. import codes
 from ..config import UNITS
-from ..presets import preset_name, vehicle_label
-from ..params import KMH
+from ..core.presets import preset_name, vehicle_label
+from ..core.params import KMH
 from . import analysis, bridge_points
 from .scenario_facts import speed_parameter, vehicle_frequencies_hz, vehicle_mass
 from .statistics import CHARACTERISTIC
@@ -68,7 +68,7 @@ def scenario_title(base) -> str:
 def vehicle_rows(vehicle) -> list:
     """(key, value, unit) rows of the vehicle's parameters; a planar vehicle's per
     body (``body1 mass``) and per axle, numbered front to rear (``axle3 position``)."""
-    from ..params import PlanarVehicle
+    from ..core.params import PlanarVehicle
     if not isinstance(vehicle, PlanarVehicle):
         return _field_rows(vehicle)
     rows = [(k, f"{getattr(vehicle, k):g}", UNITS.get(k, ""))
@@ -140,7 +140,7 @@ def scenario_facts(base, res: analysis.Results) -> str:
 
 def vehicle_source(vehicle) -> str:
     """A sentence naming the vehicle preset's source ('' for other vehicles)."""
-    from ..presets import VEHICLE_PRESETS
+    from ..core.presets import VEHICLE_PRESETS
     name = preset_name(vehicle)
     if name is None:
         return ""

@@ -14,19 +14,19 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..crossing import crossing
+from ..core.crossing import crossing
 from ..metrics import (contact_force_increase, deflection_maxima, force_maxima,
                        impact_factors, wheel_lift_off, wheel_names)
-from ..modal import modal_basis
-from ..monolithic import simulate_moving_loads, simulate_vbi, static_crossing
-from ..results import Result
-from ..unilateral import simulate_vbi_unilateral
+from ..core.modal import modal_basis
+from ..core.monolithic import simulate_moving_loads, simulate_vbi, static_crossing
+from ..core.results import Result
+from ..core.unilateral import simulate_vbi_unilateral
 from . import bridge_points
 from .scenarios import Case
 
 
 USE_BATCHED = True
-"""Use ``vbi_cosim.batched`` when it is installed (same numbers to round-off)."""
+"""Use ``vbi_cosim.montecarlo.seeds`` when it is installed (same numbers to round-off)."""
 
 
 def simulate_realisations(scenario, seeds, basis, share: dict | None = None,
@@ -38,7 +38,7 @@ def simulate_realisations(scenario, seeds, basis, share: dict | None = None,
     ``batched.Maxima`` of every seed or the list of every seed's Result.
 
     The one switch point between solvers: the batched Monte Carlo solver
-    (``vbi_cosim.batched.simulate_seeds``: all realisations of one speed share the
+    (``vbi_cosim.montecarlo.seeds.simulate_seeds``: all realisations of one speed share the
     time-varying matrices, roughness only in the load) when available, otherwise
     one monolithic crossing after the other. The batched solver returns the maxima
     of every realisation and the series of the first only (the one plotted), from one
@@ -50,7 +50,7 @@ def simulate_realisations(scenario, seeds, basis, share: dict | None = None,
     """
     if USE_BATCHED:
         try:
-            from ..batched import simulate_seeds
+            from ..montecarlo.seeds import simulate_seeds
         except ImportError:
             pass
         else:
@@ -76,8 +76,8 @@ def solver_name() -> str:
     """Which solver ``simulate_realisations`` uses (for the report)."""
     if USE_BATCHED:
         try:
-            from ..batched import simulate_seeds  # noqa: F401
-            return "batched (vbi_cosim.batched.simulate_seeds)"
+            from ..montecarlo.seeds import simulate_seeds  # noqa: F401
+            return "batched (vbi_cosim.montecarlo.seeds.simulate_seeds)"
         except ImportError:
             pass
     return "monolithic, one realisation at a time"

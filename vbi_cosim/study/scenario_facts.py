@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ..params import GRAVITY, Scenario
-from ..vehicle import static_axle_loads, vehicle_model
+from ..core.params import GRAVITY, Scenario
+from ..core.vehicle import static_axle_loads, vehicle_model
 
 
 def natural_frequencies_hz(mass: np.ndarray, stiffness: np.ndarray) -> np.ndarray:

@@ -32,7 +32,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..config import scenario_to_dict
-from ..params import KMH, Scenario
+from ..core.params import KMH, Scenario
 from .settings import StudySettings
 
 CACHE_VERSION = 3

@@ -12,8 +12,8 @@ import math
 from dataclasses import dataclass, fields, replace
 
 from ..config import ConfigError, read_toml, scenario_from_dict, scenario_to_toml, toml_value
-from ..params import ROAD_CLASSES, Scenario
-from ..presets import preset
+from ..core.params import ROAD_CLASSES, Scenario
+from ..core.presets import preset
 
 DEFAULT_REALISATIONS = 100
 """Default roughness realisations per rough scenario: the standard error of a mean

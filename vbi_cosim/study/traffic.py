@@ -32,8 +32,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..params import Scenario, TrafficVehicle
-from ..presets import vehicle_label
+from ..core.params import Scenario, TrafficVehicle
+from ..core.presets import vehicle_label
 from .scenarios import Case, at_speed, realisation_seeds
 from .statistics import CHARACTERISTIC, describe
 from .tables import Table

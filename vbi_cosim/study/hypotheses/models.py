@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from ...params import KMH, HalfCar, Scenario
-from ...vehicle import half_car_matrices
+from ...core.params import KMH, HalfCar, Scenario
+from ...core.vehicle import half_car_matrices
 from .. import paper
 from ..scenarios import variant_scenario
 from ..settings import StudySettings

@@ -19,14 +19,14 @@ from dataclasses import replace
 
 import numpy as np
 
-from ...batched import profiles_for_seeds
-from ...coupled import OPERATOR_CHUNK
-from ...crossing import crossing
+from ...montecarlo.seeds import profiles_for_seeds
+from ...core.coupled import OPERATOR_CHUNK
+from ...core.crossing import crossing
 from ...metrics import deflection_maxima
-from ...modal import modal_basis
-from ...monolithic import static_crossing
-from ...newmark import NewmarkCoefficients, step_operators
-from ...params import GRAVITY, Scenario
+from ...core.modal import modal_basis
+from ...core.monolithic import static_crossing
+from ...core.newmark import NewmarkCoefficients, step_operators
+from ...core.params import GRAVITY, Scenario
 from .. import paper
 from ..scenarios import realisation_seeds
 from .models import HYPOTHESES, Hypothesis, hypothesis_scenario, vehicle_matrices

@@ -8,8 +8,8 @@ import os
 import numpy as np
 
 from ... import io
-from ...params import Scenario
-from ...vehicle import half_car_matrices
+from ...core.params import Scenario
+from ...core.vehicle import half_car_matrices
 from .. import paper
 from ..scenario_facts import natural_frequencies_hz
 from ..tables import Table

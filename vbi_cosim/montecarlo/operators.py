@@ -34,10 +34,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .crossing import Crossing
-from .coupled import (coupled_constant_matrices, operator_chunks,
+from ..core.crossing import Crossing
+from ..core.coupled import (coupled_constant_matrices, operator_chunks,
                       reduced_step_operators, wheels_on_span)
-from .load_effects import LoadEffects, load_effects
+from ..core.load_effects import LoadEffects, load_effects
 
 __all__ = ["BLOCK", "BLOCK_APPROACH", "BUILD_CHUNK", "GROUP", "MIN_GROUP", "MNK_SAFE", "BatchOperators",
            "MarchPlan", "Phase", "block_shape", "compose", "crossing_effects",

@@ -16,10 +16,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .batch_operators import BatchOperators
-from .crossing import check_profile_covers
-from .coupled import initial_displacement_acceleration, march, state_buffer
-from .road import RoadProfile, interpolate
+from .operators import BatchOperators
+from ..core.crossing import check_profile_covers
+from ..core.coupled import initial_displacement_acceleration, march, state_buffer
+from ..core.road import RoadProfile, interpolate
 
 __all__ = ["WINDOW", "WINDOW_BYTES", "Extrema", "MarchOutputs", "RoadInputs", "initial_states",
            "march_outputs", "march_states", "road_under_wheels"]

@@ -200,10 +200,10 @@ def test_simulate_continuous_girder_and_modes_file_print_the_points(tmp_path):
     points = json.loads((out / "summary.json").read_text())["points"]
     assert points["support_2"]["x_m"] == 70.0
     assert points["support_1"]["moment"]["static_min"] < 0          # hogging over the pier
-    from vbi_cosim import beam
-    from vbi_cosim.modal import modal_basis
-    from vbi_cosim.modes_file import write_modes
-    from vbi_cosim.params import Girder
+    from vbi_cosim.core import beam
+    from vbi_cosim.core.modal import modal_basis
+    from vbi_cosim.core.modes_file import write_modes
+    from vbi_cosim.core.params import Girder
     girder = Girder(spans=(30.0, 40.0, 30.0), flexural_rigidity=6.96e10,
                     mass_per_length=6818.5, elements=50, modes=10)
     basis = modal_basis(girder)

@@ -8,7 +8,7 @@ import tomllib
 import zipfile
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 MAPPED = {"fmus": "vbi_cosim.fmus", "master": "vbi_cosim.master"}
 
 
@@ -57,3 +57,45 @@ def test_the_wheel_installs_only_vbi_cosim(tmp_path):
     entry = zipfile.ZipFile(wheel).read(next(n for n in names
                                              if n.endswith("entry_points.txt"))).decode()
     assert "run-ssp = vbi_cosim.master.cli_run_ssp:register" in entry
+
+
+def test_an_fmu_packs_exactly_the_physics_core():
+    """The core files an FMU packs are the modules of vbi_cosim/core, no more: no
+    study, CLI, batched Monte Carlo, FMU build or master."""
+    from vbi_cosim.fmus import build
+    packed = {p.name for p in build.core_files()}
+    assert packed == {"__init__.py", "params.py", "presets.py", "beam.py", "modal.py",
+                      "modes_file.py", "load_effects.py", "vehicle.py", "road.py",
+                      "newmark.py", "crossing.py", "coupled.py", "subsystems.py",
+                      "unilateral.py", "monolithic.py", "results.py"}
+    assert all(build.core_dir() in p.parents for p in build.core_files())
+
+
+def test_the_core_imports_nothing_outside_itself():
+    """Every import in vbi_cosim/core is relative within the core or of numpy / scipy
+    / the standard library: what an FMU packs runs on its own."""
+    import ast
+    allowed = {"numpy", "scipy"} | set(sys.stdlib_module_names)
+    for path in (REPO / "vbi_cosim" / "core").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level > 1:
+                raise AssertionError(f"{path.name}: import from outside the core")
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module] if isinstance(node, ast.ImportFrom) and node.level == 0
+                     else [])
+            for name in names:
+                assert name.split(".")[0] in allowed, (path.name, name)
+
+
+def test_the_source_checkout_has_no_search_path_hook():
+    """vbi_cosim's __path__ is its own folder only: fmus/ and master/ are reached
+    through the install's mapping, never by extending the package's search path."""
+    import vbi_cosim
+    assert [Path(p).resolve() for p in vbi_cosim.__path__] == [REPO / "vbi_cosim"]
+    import vbi_cosim.fmus
+    import vbi_cosim.master
+    assert Path(vbi_cosim.fmus.__file__).resolve().parent == REPO / "fmus"
+    assert Path(vbi_cosim.master.__file__).resolve().parent == REPO / "master"
+    import importlib.util
+    for bogus in ("vbi_cosim.vbi_cosim", "vbi_cosim.tests", "vbi_cosim.docs"):
+        assert importlib.util.find_spec(bogus) is None, bogus

@@ -376,7 +376,7 @@ class Girder(Bridge):
     end_supports: tuple | str = ("pinned", "pinned")
     """Left and right end supports, each ``pinned`` or ``fixed`` (one word: both)."""
     modes_file: str | None = None
-    """Optional CSV of imported modes (``vbi_cosim.modes_file``); the spans still
+    """Optional CSV of imported modes (``vbi_cosim.core.modes_file``); the spans still
     give the support positions."""
 
 

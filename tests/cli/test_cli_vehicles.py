@@ -10,11 +10,11 @@ import pytest
 
 from vbi_cosim.cli.main import main
 from vbi_cosim.config import load_config
-from vbi_cosim.crossing import crossing
-from vbi_cosim.monolithic import integrate_vbi
-from vbi_cosim.params import Road, Run
-from vbi_cosim.presets import VEHICLE_PRESETS, teesta, vehicle_preset
-from vbi_cosim.unilateral import integrate_vbi_unilateral
+from vbi_cosim.core.crossing import crossing
+from vbi_cosim.core.monolithic import integrate_vbi
+from vbi_cosim.core.params import Road, Run
+from vbi_cosim.core.presets import VEHICLE_PRESETS, teesta, vehicle_preset
+from vbi_cosim.core.unilateral import integrate_vbi_unilateral
 
 FAST = ["--dt", "0.002", "--modes", "4", "--speed", "100"]
 

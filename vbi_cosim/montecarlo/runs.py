@@ -53,18 +53,18 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from .batch_march import Extrema, march_outputs, march_states, road_under_wheels
-from .batch_operators import (GROUP, BatchOperators, crossing_effects, default_workers,
+from .march import Extrema, march_outputs, march_states, road_under_wheels
+from .operators import (GROUP, BatchOperators, crossing_effects, default_workers,
                               operators_for)
-from .crossing import Crossing, crossing
-from .load_effects import effect_arrays, effect_extremes, with_load_effects
-from .metrics import deflection_maxima, force_maxima
-from .modal import ModalBasis
-from .monolithic import run_info, simulate_moving_loads, vbi_result
-from .params import Scenario
-from .results import Result
-from .road import RoadProfile, lane_seed, random_profiles
-from .unilateral import simulate_vbi_unilateral
+from ..core.crossing import Crossing, crossing
+from ..core.load_effects import effect_arrays, effect_extremes, with_load_effects
+from ..metrics import deflection_maxima, force_maxima
+from ..core.modal import ModalBasis
+from ..core.monolithic import run_info, simulate_moving_loads, vbi_result
+from ..core.params import Scenario
+from ..core.results import Result
+from ..core.road import RoadProfile, lane_seed, random_profiles
+from ..core.unilateral import simulate_vbi_unilateral
 
 __all__ = ["Maxima", "simulate_maxima", "simulate_maxima_and_series", "simulate_results",
            "simulate_series"]

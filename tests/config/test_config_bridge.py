@@ -4,12 +4,12 @@ import tomllib
 
 import pytest
 
-from vbi_cosim import beam
+from vbi_cosim.core import beam
 from vbi_cosim.config import ConfigError, load_config, scenario_from_dict, scenario_to_toml
-from vbi_cosim.modal import modal_basis
-from vbi_cosim.modes_file import write_modes
-from vbi_cosim.params import Bridge, Girder, Segment
-from vbi_cosim.presets import preset
+from vbi_cosim.core.modal import modal_basis
+from vbi_cosim.core.modes_file import write_modes
+from vbi_cosim.core.params import Bridge, Girder, Segment
+from vbi_cosim.core.presets import preset
 
 GIRDER = {"spans": [20.0, 30.0], "flexural_rigidity": [7e10, 8e10],
           "mass_per_length": 7000.0, "end_supports": ["pinned", "fixed"],

@@ -1,12 +1,12 @@
-"""The former one-function interface of the batched Monte Carlo, kept for its
-callers: ``simulate_realisations(..., output=...)`` dispatches to the function of
-``montecarlo`` for that output kind. New code calls ``montecarlo`` directly."""
+"""The realisations of given seeds on the batched Monte Carlo: ``simulate_seeds``
+runs ``road.random_profiles`` of the seeds through the function of ``runs`` for
+the output kind asked for."""
 from __future__ import annotations
 
-from .montecarlo import (Maxima, simulate_maxima, simulate_maxima_and_series,
-                         simulate_results, simulate_series)
-from .params import Scenario
-from .road import RoadProfile, random_profiles
+from .runs import (Maxima, simulate_maxima, simulate_maxima_and_series,
+                   simulate_results, simulate_series)
+from ..core.params import Scenario
+from ..core.road import RoadProfile, random_profiles
 
 __all__ = ["OUTPUTS", "Maxima", "profiles_for_seeds", "simulate_realisations",
            "simulate_seeds"]

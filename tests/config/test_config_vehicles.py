@@ -6,8 +6,8 @@ from dataclasses import replace
 import pytest
 
 from vbi_cosim.config import ConfigError, load_config, scenario_from_dict, scenario_to_toml
-from vbi_cosim.params import Axle, Body, PlanarVehicle
-from vbi_cosim.presets import VEHICLE_PRESETS, h20_44, teesta, vehicle_preset
+from vbi_cosim.core.params import Axle, Body, PlanarVehicle
+from vbi_cosim.core.presets import VEHICLE_PRESETS, h20_44, teesta, vehicle_preset
 
 
 def round_trip(scenario, tmp_path):
