@@ -190,8 +190,10 @@ def test_bump_throws_the_wheels_as_the_event_located_reference(case):
                           np.max(np.abs(body - ref[:, 0]))) / scale)
         got = [(t, names.index(w), k) for t, w, k in r.info["contact_events"] if t <= t_end]
         assert [(i, k) for _, i, k in got] == [(i, k) for _, i, k in ref_events]
-        for (t1, _, _), (t2, _, _) in zip(got, ref_events):
-            assert abs(t1 - t2) < 2 * dt * dt / 1e-3, (t1, t2)
+        # the located instants: within 0.04 dt of the reference's (measured: at
+        # most 0.027 dt); an event put at the end of its step misses by 0.05-0.75 dt
+        for (t1, _, k), (t2, _, _) in zip(got, ref_events):
+            assert abs(t1 - t2) < 0.04 * dt, (k, t1, t2, (t1 - t2) / dt)
         # an airborne wheel pushes nothing, a wheel on the road never pulls
         for w in names:
             f = r[f"{w}_force"]
