@@ -24,6 +24,8 @@ product (``march``).
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import scipy.linalg
 
@@ -32,8 +34,9 @@ from .crossing import Crossing
 from .newmark import NewmarkCoefficients
 
 __all__ = [
-    "OPERATOR_CHUNK", "coupled_constant_matrices", "coupled_stacks", "coupled_system",
-    "coupled_system_at",
+    "OPERATOR_CHUNK", "CondensedSystem", "EffectiveFactors", "coupled_constant_matrices", "coupled_stacks", "coupled_system",
+    "CONDENSED_FROM", "coupled_system_at", "condensed_march_pays",
+    "factor_chunks", "linear_chunks", "march_condensed",
     "initial_displacement_acceleration", "initial_state", "march", "newmark_coefficients",
     "operator_chunks", "reduced_step_operators", "road_inputs", "state_buffer",
     "step_operators", "wheels_on_span",
@@ -41,6 +44,182 @@ __all__ = [
 
 OPERATOR_CHUNK = 512
 """Steps whose operators are built together (bounds the memory: ~15 kB a step)."""
+
+
+class EffectiveFactors(NamedTuple):
+    """K_eff = K + a0 M + a1 C of the coupled system at given wheel inputs,
+    factored for ``CondensedSystem.solve`` (each array with a leading axis of
+    steps where stacked by ``factor_chunks``; ``at`` takes one step's):
+    ``schur_inverse`` (nv, nv) the inverse of the vehicle block condensed onto
+    the vehicle DOFs, ``capacitance_inverse`` (n_w, n_w) (I + P Phi^T)^-1,
+    ``load_map`` P = W D^-1 (n_w, N), ``shapes`` Phi (n_w, N), ``kappa`` (n_w,)
+    the effective tyre stiffness k + a1 c of the wheels on the road (0 in the
+    air), ``diagonal_inverse`` (N,) D^-1 of the modal block."""
+
+    schur_inverse: np.ndarray
+    capacitance_inverse: np.ndarray
+    load_map: np.ndarray
+    shapes: np.ndarray
+    kappa: np.ndarray
+    diagonal_inverse: np.ndarray
+
+    def at(self, i: int) -> "EffectiveFactors":
+        """The factors of step i of stacked factors."""
+        return EffectiveFactors(self.schur_inverse[i], self.capacitance_inverse[i],
+                                self.load_map[i], self.shapes[i], self.kappa,
+                                self.diagonal_inverse)
+
+
+class CondensedSystem:
+    """The coupled system as its parts: the vehicle block (nv, nv), the diagonal
+    modal block (N,) and the wheel coupling, rank n_w (the module docstring's
+    terms). A Newmark step solves K_eff u = f with
+
+        K_eff = [[A_v, -S W], [-Phi^T kappa S^T, D + Phi^T W]],
+        W = kappa Phi + sigma Phi'  (n_w, N),  kappa = k + a1 c,  sigma = c v,
+
+    A_v = K_v + a0 M_v + a1 C_v (with the tyres of the wheels on the road), D =
+    omega^2 + a0 + a1 2 zeta omega and S the (nv, n_w) selection of the contact
+    DOFs, by eliminating the modal block with the Woodbury identity: G^-1 =
+    D^-1 - D^-1 Phi^T (I + P Phi^T)^-1 P, P = W D^-1, and the condensed vehicle
+    block A_v - S (I + P Phi^T)^-1 P Phi^T kappa S^T. A solve costs
+    O(N n_w + nv^2) after an O(N n_w^2 + nv^3) factoring, instead of
+    O((nv + N)^3) (no (n, n) matrix is formed); the numbers are those of a dense
+    solve to round-off (the tests bound it)."""
+
+    def __init__(self, crossing: Crossing):
+        vehicle, basis = crossing.vehicle, crossing.basis
+        self.nv, self.n_modes, self.n_wheels = vehicle.n_dof, basis.n_modes, vehicle.n_wheels
+        self.vehicle = vehicle
+        self.select = vehicle.selection()
+        self.contact = vehicle.contact_dof
+        self.modal_damping = np.broadcast_to(2.0 * basis.damping_ratio * basis.omega,
+                                             basis.omega.shape).copy()
+        self.modal_stiffness = basis.omega**2
+        self.speed = crossing.wheel_speed
+        self.damped = bool(np.any(vehicle.contact_damping))
+        self.inertia = np.hstack([vehicle.mass, vehicle.damping])   # [M_v, C_v]
+
+    def factors(self, co: NewmarkCoefficients, phi, dphi, active=None) -> EffectiveFactors:
+        """The ``EffectiveFactors`` of the step constants ``co`` with the wheels'
+        mode shapes and slopes phi, dphi ((n_w, N), or stacked (n_s, n_w, N));
+        ``active`` (n_w,) bool: the wheels on the road (None: all)."""
+        veh = self.vehicle
+        kt, ct = veh.contact_stiffness, veh.contact_damping
+        a_v = co.effective_matrix(veh.mass, veh.damping, veh.stiffness)
+        kappa = kt + co.a1 * ct
+        sigma = ct * self.speed
+        if active is not None:
+            off = ~np.asarray(active, dtype=bool)
+            if np.any(off):
+                a_v = a_v.copy()
+                a_v[self.contact[off], self.contact[off]] -= kappa[off]
+                kappa, sigma = kappa * ~off, sigma * ~off
+        d_inv = 1.0 / co.effective_matrix(1.0, self.modal_damping, self.modal_stiffness)
+        w = kappa[:, None] * phi
+        if self.damped:
+            w = w + sigma[:, None] * dphi
+        p = w * d_inv
+        cap = p @ np.swapaxes(phi, -1, -2)
+        cap_inv = np.linalg.inv(cap + np.eye(self.n_wheels))
+        s = self.select
+        schur = a_v - s @ ((cap_inv @ cap) * kappa) @ s.T
+        return EffectiveFactors(np.linalg.inv(schur), cap_inv, p, phi, kappa, d_inv)
+
+    def solve(self, f: EffectiveFactors, rhs: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """out = K_eff^-1 rhs (each (n,); rhs is overwritten)."""
+        nv, d = self.nv, self.contact
+        fv, fq = rhs[:nv], rhs[nv:]
+        fv[d] += f.capacitance_inverse @ (f.load_map @ fq)
+        xv = np.dot(f.schur_inverse, fv, out=out[:nv])
+        fq += (f.kappa * xv[d]) @ f.shapes
+        xq = np.multiply(fq, f.diagonal_inverse, out=out[nv:])
+        xq -= ((f.capacitance_inverse @ (f.load_map @ fq)) @ f.shapes) * f.diagonal_inverse
+        return out
+
+    def step(self, co: NewmarkCoefficients, factors: EffectiveFactors, state, g,
+             active=None, out=None) -> np.ndarray:
+        """The Newmark step (constants ``co``) from ``state`` [z, z', z''] (3, n)
+        to the time of the wheel inputs of ``factors``: the road's load on the
+        tyres g = k r + c r' (n_w,) [N], ``active`` the wheels on the road (None:
+        all; ``factors`` of the same, unstacked). Returns the new [z, z', z'']
+        (3, n) (into ``out`` if given)."""
+        state = np.asarray(state)
+        phi = factors.shapes
+        history = self._history(co) @ state          # [a0 z + a2 z' + a3 z'', a1 z + ...]
+        f = self._history_force(history, phi, active)
+        self._add_load(f, phi, g, active)
+        if out is None:
+            out = np.empty_like(state)
+        u_new = self.solve(factors, f, out[0])
+        # co.update: z''_new = a0 (z_new - z) - a2 z' - a3 z'' = a0 z_new - history[0]
+        a_new = np.multiply(u_new, co.a0, out=out[2])
+        a_new -= history[0]
+        v_new = np.multiply(state[2], co.dt * (1.0 - co.gamma), out=out[1])
+        v_new += state[1]
+        v_new += (co.dt * co.gamma) * a_new
+        return out
+
+    @staticmethod
+    def _history(co: NewmarkCoefficients) -> np.ndarray:
+        """(2, 3): the history terms of ``NewmarkCoefficients.history_terms`` on
+        [z, z', z'']."""
+        return np.array([[co.a0, co.a2, co.a3], [co.a1, co.a4, co.a5]])
+
+    def _history_force(self, history, phi, active):
+        """M hm + C hc of the coupled system (n,), history = [hm, hc] (2, n);
+        wheels in the air without tyre."""
+        nv, d = self.nv, self.contact
+        ct = self.vehicle.contact_damping
+        hc = history[1]
+        f = np.empty(hc.shape)
+        f[:nv] = self.inertia @ history[:, :nv].ravel()
+        np.multiply(hc[nv:], self.modal_damping, out=f[nv:])
+        f[nv:] += history[0, nv:]
+        if self.damped:
+            rho = phi @ hc[nv:]
+            if active is None:
+                f[d] -= ct * rho
+                f[nv:] += (ct * (rho - hc[d])) @ phi
+                return f
+            on = np.asarray(active, dtype=float)
+            ce = ct * on
+            f[d] -= ce * rho + ct * (1.0 - on) * hc[d]
+            f[nv:] += (ce * (rho - hc[d])) @ phi
+        return f
+
+    def _add_load(self, f, phi, g, active) -> None:
+        """f += Q (n,) of the wheel inputs (``coupled_system``'s load)."""
+        w, d = self.vehicle.static_loads, self.contact
+        if active is None:
+            f[d] += g
+            f[self.nv:] -= (w + g) @ phi
+            return
+        on = np.asarray(active, dtype=bool)
+        f[d] += np.where(on, g, -w)
+        f[self.nv:] -= np.where(on, w + g, 0.0) @ phi
+
+    def acceleration(self, phi, dphi, g, active, u, v) -> np.ndarray:
+        """z'' = M^-1 (Q - C z' - K z) (n,) of the coupled system at the wheel
+        inputs (as ``coupled_system`` with ``active``)."""
+        veh, nv, d = self.vehicle, self.nv, self.contact
+        kt, ct = veh.contact_stiffness, veh.contact_damping
+        on = np.ones(self.n_wheels) if active is None else np.asarray(active, dtype=float)
+        off = 1.0 - on
+        uq, vq = u[nv:], v[nv:]
+        ke, ce = kt * on, ct * on
+        wu = ke * (phi @ uq)
+        if self.damped:
+            wu += ce * self.speed * (dphi @ uq)
+        wv = ce * (phi @ vq)
+        f = np.zeros(nv + self.n_modes)
+        self._add_load(f, phi, g, active)
+        f[:nv] -= veh.stiffness @ u[:nv] + veh.damping @ v[:nv]
+        f[d] += kt * off * u[d] + ct * off * v[d] + wu + wv
+        f[nv:] -= self.modal_stiffness * uq + self.modal_damping * vq
+        f[nv:] -= (wu - ke * u[d] + wv - ce * v[d]) @ phi
+        f[:nv] = np.linalg.solve(veh.mass, f[:nv])
+        return f
 
 
 def newmark_coefficients(crossing: Crossing) -> NewmarkCoefficients:
@@ -201,6 +380,61 @@ def reduced_step_operators(crossing: Crossing, steps, mass, damping0,
     return newmark.reduced_step_operators(
         newmark_coefficients(crossing), mass,
         damping[now] if damping.ndim == 3 else damping, stiffness[now], force, inertia)
+
+
+def factor_chunks(crossing: Crossing, first: int = 1):
+    """Yields (j0, ``EffectiveFactors`` of steps j0 <= j < j1 stacked) stretch by
+    stretch of ``OPERATOR_CHUNK`` steps from j0 = ``first``, every wheel on the
+    road (``CondensedSystem.factors``: they do not depend on the road)."""
+    system = CondensedSystem(crossing)
+    co = newmark_coefficients(crossing)
+    for a in range(first, crossing.t.size, OPERATOR_CHUNK):
+        steps = np.arange(a, min(a + OPERATOR_CHUNK, crossing.t.size))
+        yield a, system.factors(co, crossing.shapes[steps], crossing.slopes[steps])
+
+
+CONDENSED_FROM = 30
+"""A single crossing with more coupled unknowns n = n_dof + N than this is
+marched by condensed solves (``march_condensed``: a step costs O(N n_w)), a
+smaller one by dense step operators (``operator_chunks`` and ``march``: a step
+costs about n^3 to build and (3n)^2 to apply, cheaper below: measured on the
+half-car and the eu-5-axle truck, the two cost the same from n ~ 30 to 34)."""
+
+
+def condensed_march_pays(crossing: Crossing) -> bool:
+    """Whether the crossing's linear march is condensed (``CONDENSED_FROM``)."""
+    return crossing.vehicle.n_dof + crossing.basis.n_modes > CONDENSED_FROM
+
+
+def linear_chunks(crossing: Crossing, first: int = 1) -> list:
+    """The road-independent linear step data of a crossing from step ``first`` as
+    a list: ``factor_chunks`` where ``condensed_march_pays``, else
+    ``operator_chunks`` (what ``monolithic.integrate_vbi`` and the unilateral
+    solver's linear steps take)."""
+    if condensed_march_pays(crossing):
+        return list(factor_chunks(crossing, first))
+    mass, damping0, stiffness0 = coupled_constant_matrices(crossing)
+    return list(operator_chunks(crossing, mass, damping0, stiffness0, first))
+
+
+def march_condensed(crossing: Crossing, chunks=None) -> np.ndarray:
+    """The histories x (n_t, 3, n), x[j] = [z_j, z'_j, z''_j], of the whole
+    crossing from rest in static equilibrium, every wheel on the road, one
+    condensed solve a step (``CondensedSystem.step``: O(N n_w) a step, no (n, n)
+    matrix formed); the same scheme as ``march`` on ``operator_chunks``, to
+    round-off. ``chunks``: optionally ``factor_chunks`` of a crossing of the same
+    kinematics."""
+    system = CondensedSystem(crossing)
+    co = newmark_coefficients(crossing)
+    vehicle = crossing.vehicle
+    g = crossing.road * vehicle.contact_stiffness + crossing.road_rate * vehicle.contact_damping
+    x = np.zeros((crossing.t.size, 3, system.nv + system.n_modes))
+    x[0, 0], x[0, 2] = initial_displacement_acceleration(crossing, *coupled_constant_matrices(
+        crossing))
+    for a, factors in (factor_chunks(crossing) if chunks is None else chunks):
+        for i in range(factors.schur_inverse.shape[0]):
+            system.step(co, factors.at(i), x[a + i - 1], g[a + i], out=x[a + i])
+    return x
 
 
 def wheels_on_span(crossing: Crossing) -> np.ndarray:

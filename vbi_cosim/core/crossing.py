@@ -230,6 +230,19 @@ def check_newmark_stability(scenario: Scenario, vehicle: VehicleModel,
                          "beta >= gamma/2")
 
 
+ROWS = 256
+"""Time steps whose mode shapes at the wheels are evaluated together (the
+interpolation gathers 4 N values per wheel and step: in blocks that stay in
+cache, ~7x faster for 200 modes than all steps at once)."""
+
+
+def _by_rows(evaluate, x: np.ndarray) -> np.ndarray:
+    """evaluate(x) (x (n_t, n_w) -> (n_t, n_w, N)) in blocks of ``ROWS`` steps."""
+    if x.shape[0] <= ROWS:
+        return evaluate(x)
+    return np.concatenate([evaluate(x[a:a + ROWS]) for a in range(0, x.shape[0], ROWS)])
+
+
 def crossing(scenario: Scenario, profile: RoadProfile | None = None,
              basis: ModalBasis | None = None) -> Crossing:
     """Set up a crossing; ``profile`` and ``basis`` may be passed to reuse them.
@@ -256,5 +269,6 @@ def crossing(scenario: Scenario, profile: RoadProfile | None = None,
     return Crossing(
         scenario=scenario, vehicle=vehicle, basis=basis, profile=profiles[0], t=t,
         positions=x, road=r, road_rate=r_rate,
-        shapes=basis.shapes(x), slopes=basis.slopes(x), kinematics=kinematics,
+        shapes=_by_rows(basis.shapes, x), slopes=_by_rows(basis.slopes, x),
+        kinematics=kinematics,
         vehicle_dofs=dofs, vehicle_wheels=wheels, profiles=profiles)

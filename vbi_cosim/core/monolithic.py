@@ -10,9 +10,10 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from .coupled import (coupled_constant_matrices, coupled_system_at,
+from .coupled import (condensed_march_pays, coupled_constant_matrices, coupled_system_at,
                       initial_displacement_acceleration, initial_state, march,
-                      newmark_coefficients, operator_chunks, state_buffer)
+                      march_condensed, newmark_coefficients, operator_chunks,
+                      state_buffer)
 from .crossing import Crossing
 from .crossing import crossing as make_crossing
 from .params import Scenario
@@ -46,12 +47,17 @@ def integrate_vbi_reference(crossing: Crossing):
 
 def integrate_vbi(crossing: Crossing, chunks=None):
     """Newmark integration of the coupled system: (z, z', z'') histories, each
-    (n_t, n). The same scheme as ``integrate_vbi_reference`` with the per-step
-    operators built in batches: one matrix-vector product per step. ``chunks``
-    may hold those operators (``coupled.operator_chunks`` as a list) of a
-    crossing with the same kinematics: they do not depend on the road."""
+    (n_t, n). The same scheme as ``integrate_vbi_reference``: with few unknowns
+    the per-step operators built in batches, one matrix-vector product per step;
+    with many (``coupled.condensed_march_pays``) one condensed solve per step
+    (``coupled.march_condensed``). ``chunks`` may hold what a step takes
+    (``coupled.linear_chunks``) of a crossing with the same kinematics: it does
+    not depend on the road."""
     mass, damping0, stiffness0 = coupled_constant_matrices(crossing)
     n = mass.shape[0]
+    if condensed_march_pays(crossing):
+        x = march_condensed(crossing, chunks)
+        return tuple(np.ascontiguousarray(x[:, k]) for k in range(3))
     x = state_buffer(crossing, crossing.road, crossing.road_rate,
                      initial_state(crossing, mass, damping0, stiffness0))
     march(x, operator_chunks(crossing, mass, damping0, stiffness0) if chunks is None

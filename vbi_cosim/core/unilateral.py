@@ -7,7 +7,8 @@ reaches 0; an airborne wheel exerts no force (its axle flies under its
 unbalanced weight) and touches down when the gap closes, S_i reaching 0 from
 below, with F_i > 0 (without tyre damping S = F). Between switches the coupled
 system is the linear one of ``coupled`` with the airborne wheels' tyres removed
-(``coupled.coupled_system`` with ``active``).
+(``coupled.coupled_system`` with ``active``), stepped by condensed solves
+(``coupled.CondensedSystem``: O(N n_w) a step, any mode count).
 
 The Newmark step (the run's beta, gamma) goes from t_{j-1} to t_j with the
 current contact set; if a wheel's indicator (F on the road, min(S, F) in the
@@ -16,9 +17,10 @@ air) changes sign over the step, the switching time is found by regula falsi
 there, the wheel switches, the acceleration is re-balanced at the switching
 time, and the rest of the step is taken with the new set. The result keeps the
 order of the scheme. A step that starts with every wheel on the road is first
-tried with the linear solver's step operator (``coupled.step_operators``, one
-matrix-vector product); only a step with a wheel in the air, or one in which a
-wheel would pull, is assembled and solved. SI units; positive forces push the deck down.
+tried as the linear solver takes it (``coupled.linear_chunks``: its step
+operator, one matrix-vector product, or its condensed factors); only a step
+with a wheel in the air, or one in which a wheel would pull, is factored anew.
+SI units; positive forces push the deck down.
 
 While every wheel is on the road the two contact models are the same equations,
 so ``simulate_vbi_unilateral`` first marches the linear model (the fast batched
@@ -32,8 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .coupled import (coupled_constant_matrices, coupled_system,
-                      initial_displacement_acceleration, operator_chunks, road_inputs)
+from .coupled import (CondensedSystem, EffectiveFactors, coupled_constant_matrices,
+                      initial_displacement_acceleration, linear_chunks, road_inputs)
 from .crossing import Crossing
 from .monolithic import coupled_contact_forces, integrate_vbi, vbi_result
 from .newmark import NewmarkCoefficients
@@ -74,7 +76,8 @@ class ContactHistory:
 
 
 class _System:
-    """The coupled system of a crossing at any time and contact set."""
+    """The coupled system of a crossing at any time and contact set, stepped and
+    balanced by condensed solves (``coupled.CondensedSystem``)."""
 
     def __init__(self, crossing: Crossing):
         self.crossing = crossing
@@ -84,6 +87,7 @@ class _System:
         self.speed = crossing.wheel_speed            # (n_w,) signed, per wheel
         self.vehicle = crossing.vehicle
         self.nv = crossing.vehicle.n_dof
+        self.condensed = CondensedSystem(crossing)
 
     def inputs(self, t: float, j: int | None = None):
         """(phi, dphi, r, r') under the wheels at time t (grid arrays at step j)."""
@@ -93,26 +97,23 @@ class _System:
         x = c.positions_at(t)
         return (c.basis.shapes(x), c.basis.slopes(x)) + c.road_at(x)
 
-    def matrices(self, inputs, active):
-        return coupled_system(self.crossing, *inputs, self.damping0, self.stiffness0,
-                              active=active)
+    def tyre_loads(self, inputs):
+        """g = k r + c r' (n_w,) [N]: the road's load on the tyres."""
+        veh = self.vehicle
+        return veh.contact_stiffness * inputs[2] + veh.contact_damping * inputs[3]
 
     def step(self, state, h: float, inputs, active):
         """Newmark step of length h to the time of ``inputs``."""
-        u, v, a = state
         co = NewmarkCoefficients(h, self.beta, self.gamma)
-        damping, stiffness, load = self.matrices(inputs, active)
-        rhs = load + co.history(self.mass, damping, u, v, a)
-        # numpy's LAPACK gesv: the same LU as scipy's, less overhead per small solve
-        u_new = np.linalg.solve(co.effective_matrix(self.mass, damping, stiffness), rhs)
-        v_new, a_new = co.update(u_new, u, v, a)
-        return u_new, v_new, a_new
+        phi, dphi = inputs[0], inputs[1]
+        factors = self.condensed.factors(co, phi, dphi, active)
+        return self.condensed.step(co, factors, state, self.tyre_loads(inputs), active)
 
     def balanced(self, state, inputs, active):
         """The state with its acceleration from the equation of motion."""
         u, v, _ = state
-        damping, stiffness, load = self.matrices(inputs, active)
-        return u, v, np.linalg.solve(self.mass, load - damping @ v - stiffness @ u)
+        return u, v, self.condensed.acceleration(inputs[0], inputs[1],
+                                                 self.tyre_loads(inputs), active, u, v)
 
     def indicators(self, state, inputs, active):
         """Per wheel: F on the road, min(S, F) in the air [N] (contact wanted > 0)."""
@@ -141,8 +142,8 @@ def integrate_vbi_unilateral(crossing: Crossing, linear=None, chunks=None) -> Co
     the first at which one of their contact forces is below -EVENT_TOLERANCE W are
     taken from them: on those steps this integrator accepts every step unsplit,
     so it would compute the same states (to round-off). ``chunks``: optionally
-    the linear step operators (``coupled.operator_chunks`` as a list) of a
-    crossing with the same kinematics (they do not depend on the road)."""
+    the linear step data (``coupled.linear_chunks``) of a crossing with the same
+    kinematics (they do not depend on the road)."""
     system = _System(crossing)
     n_t, n = crossing.t.size, system.mass.shape[0]
     nw = system.vehicle.n_wheels
@@ -184,24 +185,31 @@ def integrate_vbi_unilateral(crossing: Crossing, linear=None, chunks=None) -> Co
 def _linear_steps(crossing: Crossing, system: _System, first: int, chunks=None):
     """Yields (j, step) for j = first .. n_t - 1: ``step(state)`` is the Newmark
     step to t_j with every tyre on the road, (z, z', z'') at t_{j-1} -> at t_j,
-    by the linear solver's operator T_j (``chunks`` as from
-    ``coupled.operator_chunks``, else built by it from step ``first`` on), so a
-    step without contact change costs one matrix-vector product instead of
-    assembling and solving the system."""
+    as the linear solver takes it (``chunks`` as from ``coupled.linear_chunks``,
+    else built by it from step ``first`` on): one matrix-vector product by the
+    operator T_j, or one condensed solve with the step's factors, instead of
+    factoring the step anew."""
     n = system.mass.shape[0]
     damped = road_inputs(crossing) > crossing.vehicle.n_wheels
+    condensed = system.condensed
+    co = NewmarkCoefficients(crossing.dt, system.beta, system.gamma)
     if chunks is None:
-        chunks = operator_chunks(crossing, system.mass, system.damping0,
-                                 system.stiffness0, first=first)
+        chunks = linear_chunks(crossing, first=first)
     for a, ops in chunks:
-        for j, t_j in enumerate(ops, start=a):
-            if j < first:
-                continue
-            inputs = [[1.0], crossing.road[j]] + ([crossing.road_rate[j]] if damped else [])
+        factored = isinstance(ops, EffectiveFactors)
+        for j in range(max(a, first), a + (ops.schur_inverse.shape[0] if factored
+                                           else len(ops))):
+            if factored:
+                def step(state, f=ops.at(j - a), j=j):
+                    return condensed.step(co, f, state,
+                                          system.tyre_loads(system.inputs(0.0, j)))
+            else:
+                inputs = [[1.0], crossing.road[j]] + ([crossing.road_rate[j]] if damped
+                                                      else [])
 
-            def step(state, t_j=t_j, inputs=inputs):
-                s = t_j @ np.concatenate(list(state) + inputs)
-                return s[:n], s[n:2 * n], s[2 * n:]
+                def step(state, t_j=ops[j - a], inputs=inputs):
+                    s = t_j @ np.concatenate(list(state) + inputs)
+                    return s[:n], s[n:2 * n], s[2 * n:]
             yield j, step
 
 
@@ -250,12 +258,16 @@ def _root(system: _System, state, tau, h, active, i, g0, g1, tol, h_min) -> floa
 def simulate_vbi_unilateral(crossing: Crossing, chunks=None) -> Result:
     """The coupled crossing with unilateral tyres (monolithic Newmark with located
     switches). Contact forces are zero while a wheel is airborne; ``info`` holds
-    ``contact = "unilateral"``, ``lift_offs`` (count), ``contact_events`` (time,
-    wheel name, kind) and ``wheel_lift_off``; the arrays add ``<wheel>_contact``
-    (1 on the road, 0 airborne). Marches the linear model up to the first step
-    at which a linear tyre would pull (see ``integrate_vbi_unilateral``);
-    ``chunks``: optionally the linear step operators of a crossing with the same
-    kinematics (``coupled.operator_chunks`` as a list), built once for many roads."""
+    ``contact = "unilateral"``, ``lift_offs`` (count), ``wheel_lift_off`` and
+    ``contact_events``: every located switch in time order, a list of (time [s],
+    wheel name, ``"lift-off"`` or ``"touchdown"``), the time the instant the
+    switch was located at within its step (to the indicator tolerance, not the
+    grid time), so a wheel's lift-off and touchdown times are its entries; the
+    arrays add ``<wheel>_contact`` (1 on the road, 0 airborne, on the grid).
+    Marches the linear model up to the first step at which a linear tyre would
+    pull (see ``integrate_vbi_unilateral``); ``chunks``: optionally the linear
+    step data of a crossing with the same kinematics (``coupled.linear_chunks``),
+    built once for many roads."""
     h = integrate_vbi_unilateral(crossing, linear=integrate_vbi(crossing, chunks),
                                  chunks=chunks)
     names = crossing.vehicle.wheel_names

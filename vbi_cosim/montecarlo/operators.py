@@ -35,8 +35,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ..core.crossing import Crossing
-from ..core.coupled import (coupled_constant_matrices, operator_chunks,
-                      reduced_step_operators, wheels_on_span)
+from ..core.coupled import (coupled_constant_matrices, linear_chunks, operator_chunks,
+                            reduced_step_operators, wheels_on_span)
 from ..core.load_effects import LoadEffects, load_effects
 
 __all__ = ["BLOCK", "BLOCK_APPROACH", "BUILD_CHUNK", "GROUP", "MIN_GROUP", "MNK_SAFE", "BatchOperators",
@@ -182,6 +182,7 @@ class BatchOperators:
         self.n_effects = len(self.effect_names)
         self.n_out = 1 + 2 * self.n_wheels + self.n_effects
         self._chunks = None
+        self._linear = None
         self._plan = None
 
     def same_kinematics(self, crossing: Crossing) -> bool:
@@ -199,6 +200,13 @@ class BatchOperators:
             self._chunks = list(operator_chunks(self.crossing, self.mass, self.damping0,
                                                 self.stiffness0))
         return self._chunks
+
+    def linear_chunks(self) -> list:
+        """``coupled.linear_chunks`` (what a single linear or unilateral run's
+        steps take), built once."""
+        if self._linear is None:
+            self._linear = linear_chunks(self.crossing)
+        return self._linear
 
     def output_operators(self, steps) -> np.ndarray:
         """O_j (len(steps), n_out, 3n + 1 + n_w): y_j = O_j [s_j, 1, g_j] with y =

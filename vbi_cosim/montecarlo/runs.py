@@ -267,14 +267,14 @@ def _lift_offs(result: Result) -> int:
 def _unilateral_runs(batch: _Batch, indices, operators: BatchOperators) -> dict:
     """index -> the unilateral monolithic run of that realisation (load effects
     added), for the realisations in which a linear contact force went negative;
-    the linear step operators (``BatchOperators.chunks``: kinematics only) are
+    the linear step data (``BatchOperators.linear_chunks``: kinematics only) are
     built once for all of them."""
     base = batch.crossing
     out = {}
     for i in indices:
         one = crossing(_scenario_for(base, batch.labels[i]), profile=batch.profiles[i],
                        basis=base.basis)
-        r = _with_effects(simulate_vbi_unilateral(one, chunks=operators.chunks()), batch)
+        r = _with_effects(simulate_vbi_unilateral(one, chunks=operators.linear_chunks()), batch)
         r.info.update(batched=True, rerun="unilateral")
         out[int(i)] = r
     return out
