@@ -16,7 +16,15 @@ test: the tests check the numbers, this measures the speed.
 3. co-simulation (Jacobi): microseconds per macro step with FMU and in-process
    slaves, through the ``cosim`` solver (``vbi_cosim.solvers``), if installed;
 4. the whole default study as a user runs it (a ``vbi-cosim study --out TMP``
-   subprocess), with and without the co-simulation check, if present.
+   subprocess), with and without the co-simulation check, if present;
+5. the numerical kernels against their yardsticks (issue 23), each line a ratio
+   of two figures measured in this run, interleaved, and its target met or
+   MISSED: a crossing with 200 modes over the same crossing with 10
+   (``many_modes``); the unilateral over the linear crossing with lift-offs at
+   10 and 200 modes (same function); the default study over the first
+   release's default study, and ``study --vehicle eu-5-axle`` over the default
+   study (``study_yardsticks``; the first release runs from the python named by
+   ``VBI_COSIM_BASELINE_PYTHON``, see ``BASELINE``).
 """
 from __future__ import annotations
 
@@ -33,11 +41,24 @@ from importlib import metadata
 
 from .core.presets import teesta
 
-__all__ = ["LIBRARIES", "Timing", "batched_cases", "contact_cost", "cosim", "header",
-           "measure", "monte_carlo", "report", "run_command", "single_crossing", "study",
-           "study_command", "with_contact"]
+__all__ = ["BASELINE", "LIBRARIES", "SECTIONS", "Timing", "batched_cases", "contact_cost",
+           "cosim", "header", "many_modes", "measure", "monte_carlo", "report",
+           "run_command", "single_crossing", "study", "study_command", "study_yardsticks",
+           "with_contact"]
 
 LIBRARIES = ("numpy", "scipy", "fmpy", "pythonfmu", "numba")
+
+SECTIONS = {1: "single crossing", 2: "Monte Carlo", 3: "co-simulation", 4: "study",
+            5: "kernels against their yardsticks"}
+"""The sections of ``report`` (``vbi-cosim bench --only N,..``)."""
+
+BASELINE = "e3710df"
+"""The first release, the yardstick of the study line of section 5. The bench
+runs its study with the interpreter named by the environment variable
+``VBI_COSIM_BASELINE_PYTHON``, one whose ``vbi_cosim`` is that commit, e.g.
+``mkdir B && git archive e3710df | tar -x -C B && python3 -m venv
+--system-site-packages V && V/bin/pip install --no-deps -e B`` (then
+``VBI_COSIM_BASELINE_PYTHON=V/bin/python``)."""
 
 
 @dataclasses.dataclass
@@ -300,6 +321,69 @@ def study(quick: bool) -> dict:
         return out
 
 
+def many_modes(quick: bool) -> dict:
+    """The eu-5-axle truck on Teesta (100 elements), 80 km/h, dt = 1 ms: one
+    crossing (set-up with the modal basis given, solve, ``Result``) by
+    ``solvers.solve``'s monolithic functions, interleaved runs: {(road class,
+    modes, contact): Timing} for class A-B (no lift-off) linear at 10 and 200
+    modes, and class D-E (wheels lift off) linear and unilateral at 10 and 200
+    modes."""
+    from .core.crossing import crossing
+    from .core.modal import modal_basis
+    from .core.monolithic import simulate_vbi
+    from .core.presets import vehicle_preset
+    from .core.unilateral import simulate_vbi_unilateral
+    base = dataclasses.replace(teesta(), vehicle=vehicle_preset("eu-5-axle"))
+    fns = {}
+    for modes in (10, 200):
+        bridge = dataclasses.replace(base.bridge, elements=100, modes=modes)
+        basis = modal_basis(bridge)
+        for road_class, contacts in (("A-B", ("linear",)), ("D-E", ("linear", "unilateral"))):
+            s = dataclasses.replace(_rough(base, road_class), bridge=bridge)
+            for contact in contacts:
+                solve = simulate_vbi if contact == "linear" else simulate_vbi_unilateral
+                fns[road_class, modes, contact] = \
+                    lambda s=s, basis=basis, solve=solve: solve(crossing(s, basis=basis))
+    return interleaved(fns, 1 if quick else 3)
+
+
+def study_yardsticks(quick: bool) -> dict:
+    """Wall and CPU time of whole studies as ``vbi-cosim study --out TMP``
+    subprocesses, one round each, interleaved, after one untimed 2-realisation
+    run of each (the FMU builds): "default" this version's default study,
+    "eu-5-axle" its ``--vehicle eu-5-axle`` study, "first release" the default
+    study of ``BASELINE`` (if ``VBI_COSIM_BASELINE_PYTHON`` is set; else a
+    message). Not run with ``quick`` (a message)."""
+    if quick:
+        return {"error": "not run with --quick (whole studies, minutes)"}
+    baseline = os.environ.get("VBI_COSIM_BASELINE_PYTHON")
+    commands = {"default": (sys.executable, ()), "eu-5-axle": (sys.executable,
+                                                               ("--vehicle", "eu-5-axle"))}
+    out = {}
+    if baseline:
+        commands["first release"] = (baseline, ())
+    else:
+        out["first release"] = (f"set VBI_COSIM_BASELINE_PYTHON to a python running "
+                                f"{BASELINE} (bench.BASELINE says how)")
+    with tempfile.TemporaryDirectory() as tmp:
+        count = iter(range(10**6))
+
+        def fresh():
+            return os.path.join(tmp, f"run{next(count)}")
+
+        def command(python, options):
+            return lambda d: [python, "-m", "vbi_cosim.cli.main", "study", "--out", d,
+                              "--quiet", *options]
+
+        for key, (python, options) in commands.items():
+            try:
+                run_command(command(python, ("--realisations", "2") + options), 1, fresh)
+                out[key] = run_command(command(python, options), 1, fresh)
+            except (OSError, RuntimeError) as exc:
+                out[key] = f"{type(exc).__name__}: {exc}"
+    return out
+
+
 def _t(t: Timing, scale: float, unit: str) -> str:
     return f"{t.wall * scale:10.1f} {unit} (cpu {t.cpu * scale:.1f})"
 
@@ -309,7 +393,7 @@ def target(text: str, met: bool) -> str:
     return f"(target: {text}: {'met' if met else 'MISSED'})"
 
 
-def report(quick: bool = False, sections=(1, 2, 3, 4), out=sys.stdout) -> dict:
+def report(quick: bool = False, sections=tuple(SECTIONS), out=sys.stdout) -> dict:
     """Run the benchmarks and print the table; returns the raw figures."""
     def say(line=""):
         print(line, file=out, flush=True)
@@ -419,4 +503,43 @@ def report(quick: bool = False, sections=(1, 2, 3, 4), out=sys.stdout) -> dict:
             label, t = r.get("cosim", (None, None))
             if not quick and isinstance(t, Timing):
                 say("    " + target("< 10 s at 100 realisations per scenario", t.wall < 10.0))
+    if 5 in sections:
+        _kernel_section(quick, results, say)
     return results
+
+
+def _ratio_line(say, label: str, top, bottom, goal: float) -> None:
+    """``label``: top / bottom (Timings, wall clock; CPU beside) against a
+    target ratio, or why a figure is missing."""
+    if not isinstance(top, Timing) or not isinstance(bottom, Timing):
+        why = top if not isinstance(top, Timing) else bottom
+        say(f"    {label:58s}not measured: {why}")
+        return
+    ratio = top.wall / bottom.wall
+    say(f"    {label:58s}{ratio:6.2f} x (cpu {top.cpu / bottom.cpu:.2f} x; "
+        f"{top.wall:.2f} / {bottom.wall:.2f} s)   " + target(f"<= {goal:g} x", ratio <= goal))
+
+
+def _kernel_section(quick: bool, results: dict, say) -> None:
+    """Section 5: each line a ratio of two figures of this run and its target."""
+    say("")
+    say("(5) kernels against their yardsticks, measured in this run (wall ratios)")
+    t = many_modes(quick)
+    results["many_modes"] = t
+    say("    eu-5-axle, Teesta (100 elements), one crossing with its set-up:")
+    _ratio_line(say, "200 modes / 10 modes, class A-B, linear",
+                t["A-B", 200, "linear"], t["A-B", 10, "linear"], 4.0)
+    for modes in (10, 200):
+        _ratio_line(say, f"unilateral / linear, class D-E (lift-offs), {modes} modes",
+                    t["D-E", modes, "unilateral"], t["D-E", modes, "linear"], 2.0)
+    r = study_yardsticks(quick)
+    results["study_yardsticks"] = r
+    say("    whole studies, `vbi-cosim study --out TMP` subprocesses, one interleaved run "
+        "each:")
+    if "error" in r:
+        say(f"    not measured: {r['error']}")
+        return
+    _ratio_line(say, f"default study / first release's ({BASELINE})",
+                r.get("default"), r.get("first release"), 1.5)
+    _ratio_line(say, "study --vehicle eu-5-axle / default study", r.get("eu-5-axle"),
+                r.get("default"), 3.0)

@@ -16,21 +16,23 @@ def register(sub) -> None:
                         "(2 realisations, no co-simulation)")
     p.add_argument("--only", metavar="N[,N]",
                    help="only these sections: 1 single, 2 Monte Carlo, 3 co-simulation, "
-                        "4 study (e.g. --only 1,2)")
+                        "4 study, 5 kernels against their yardsticks (e.g. --only 1,2)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from vbi_cosim.bench import report
+    from vbi_cosim.bench import SECTIONS, report
 
-    sections = (1, 2, 3, 4)
+    sections = tuple(SECTIONS)
+    allowed = ", ".join(str(k) for k in SECTIONS)
     if args.only:
         try:
             sections = tuple(int(x) for x in args.only.split(","))
         except ValueError:
-            raise ValueError(f"--only {args.only!r}: expected numbers 1-4, e.g. 1,2") from None
-        bad = [s for s in sections if s not in (1, 2, 3, 4)]
+            raise ValueError(f"--only {args.only!r}: expected section numbers ({allowed}), "
+                             "e.g. 1,2") from None
+        bad = [s for s in sections if s not in SECTIONS]
         if bad:
-            raise ValueError(f"--only: section {bad[0]} unknown; allowed: 1, 2, 3, 4")
+            raise ValueError(f"--only: section {bad[0]} unknown; allowed: {allowed}")
     report(quick=args.quick, sections=sections)
     return 0

@@ -49,6 +49,9 @@ EVENT_TOLERANCE = 1e-9
 located to |indicator| <= EVENT_TOLERANCE W."""
 MAX_EVENTS_PER_STEP = 8
 """Most switches one wheel may make within one time step (more is chatter)."""
+GRID_BLOCK = 32
+"""Steps ahead whose factors are built at once for a contact set with a wheel
+in the air (``_System.grid_step``)."""
 MIN_SUBSTEP = 1e-6
 """Shortest substep, a fraction of dt: a switch closer than that to the start or
 the end of a step is put there. (A Newmark step of length h divides by h^2: a
@@ -88,6 +91,23 @@ class _System:
         self.vehicle = crossing.vehicle
         self.nv = crossing.vehicle.n_dof
         self.condensed = CondensedSystem(crossing)
+        self.grid = NewmarkCoefficients(crossing.dt, self.beta, self.gamma)
+        self._blocks = {}
+
+    def grid_step(self, state, j: int, active):
+        """The whole step to t_j with the contact set ``active``, by factors built
+        for ``GRID_BLOCK`` steps ahead at once per contact set (kept while the
+        set recurs), as the linear steps are."""
+        key = np.asarray(active, dtype=bool).tobytes()
+        block = self._blocks.get(key)
+        if block is None or not block[0] <= j < block[0] + block[1].schur_inverse.shape[0]:
+            c = self.crossing
+            steps = np.arange(j, min(j + GRID_BLOCK, c.t.size))
+            block = (j, self.condensed.factors(self.grid, c.shapes[steps], c.slopes[steps],
+                                               active))
+            self._blocks[key] = block
+        return self.condensed.step(self.grid, block[1].at(j - block[0]), state,
+                                   self.tyre_loads(self.inputs(0.0, j)), active)
 
     def inputs(self, t: float, j: int | None = None):
         """(phi, dphi, r, r') under the wheels at time t (grid arrays at step j)."""
@@ -166,14 +186,14 @@ def integrate_vbi_unilateral(crossing: Crossing, linear=None, chunks=None) -> Co
         t_end = crossing.t[j]
         end_inputs = system.inputs(t_end, j)
         tau, state = crossing.t[j - 1], (z[j - 1], zd[j - 1], zdd[j - 1])
-        if active.all():
-            # every wheel on the road: the step is the linear one (its operator
-            # built in batches, one product); kept unless a wheel would pull
-            trial = linear_step(state)
-            if not np.any(_violated(system.indicators(trial, end_inputs, active),
-                                    active, tol)):
-                z[j], zd[j], zdd[j] = trial
-                continue
+        # the whole step with the current contact set: every wheel on the road,
+        # the linear one (built in batches, one product), else by the factors of
+        # the set built a block ahead; kept unless a wheel would switch
+        trial = linear_step(state) if active.all() else system.grid_step(state, j, active)
+        if not np.any(_violated(system.indicators(trial, end_inputs, active), active, tol)):
+            z[j], zd[j], zdd[j] = trial
+            act[j] = active
+            continue
         state, active, switched = located_step(system, state, tau, t_end, end_inputs,
                                                active, tol, MIN_SUBSTEP * dt)
         events.extend(switched)
@@ -237,8 +257,9 @@ def _root(system: _System, state, tau, h, active, i, g0, g1, tol, h_min) -> floa
             return 0.0
         if (1.0 - theta) * h <= h_min:           # at the end
             return 1.0
-        trial = system.step(state, theta * h, system.inputs(tau + theta * h), active)
-        f = sign * system.indicators(trial, system.inputs(tau + theta * h), active)[i]
+        inputs = system.inputs(tau + theta * h)
+        trial = system.step(state, theta * h, inputs, active)
+        f = sign * system.indicators(trial, inputs, active)[i]
         if abs(f) <= tol or (b - a) * h <= h_min:
             break
         if f > 0.0:
