@@ -12,15 +12,11 @@ __all__ = ["available", "solve"]
 
 
 def _monolithic(scenario: Scenario, **options) -> Result:
-    """The monolithic Newmark solver; ``scenario.run.contact`` picks the tyre
-    model of a VBI run (moving loads have none)."""
+    """The monolithic Newmark solver (``core.monolithic.simulate``: the tyre model
+    of ``scenario.run.contact``)."""
     from .core.monolithic import simulate
     if options:
         raise ValueError(f"monolithic solver: unexpected options {sorted(options)}")
-    if scenario.run.contact == "unilateral" and scenario.run.vbi:
-        from .core.crossing import crossing
-        from .core.unilateral import simulate_vbi_unilateral
-        return simulate_vbi_unilateral(crossing(scenario))
     return simulate(scenario)
 
 

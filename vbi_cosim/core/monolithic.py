@@ -204,8 +204,15 @@ def static_crossing(crossing: Crossing) -> Result:
 
 
 def simulate(scenario: Scenario, crossing: Crossing | None = None) -> Result:
-    """The monolithic crossing the scenario asks for (VBI or moving loads);
+    """The monolithic crossing the scenario asks for: moving loads (``Run.vbi``
+    false), or VBI with the tyre contact of ``Run.contact`` (``"unilateral"``:
+    ``unilateral.simulate_vbi_unilateral``; ``"linear"``: ``simulate_vbi``).
     ``crossing`` may be passed to reuse its set-up. Raises ValueError as
     ``crossing.crossing`` does (a profile too short, an unstable time step)."""
     crossing = make_crossing(scenario) if crossing is None else crossing
-    return simulate_vbi(crossing) if scenario.run.vbi else simulate_moving_loads(crossing)
+    if not scenario.run.vbi:
+        return simulate_moving_loads(crossing)
+    if scenario.run.contact == "unilateral":
+        from .unilateral import simulate_vbi_unilateral   # it builds on this module
+        return simulate_vbi_unilateral(crossing)
+    return simulate_vbi(crossing)
