@@ -1,4 +1,6 @@
-"""The README's "Scripting API" scripts run as written (the docs cannot rot)."""
+"""Every ``python`` block of the README and of docs/*.md runs as written (the docs
+cannot rot): the README's one script, the master's scripts (docs/master.md), the
+tutorial's. Each runs in a fresh interpreter in an empty folder."""
 from __future__ import annotations
 
 import re
@@ -8,34 +10,40 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+ROOT = Path(__file__).resolve().parents[2]
+DOCUMENTS = [ROOT / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
 
 
-def scripts() -> list[str]:
-    text = README.read_text()
-    section = text.split("## Scripting API", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"```python\n(.*?)```", section, flags=re.S)
+def scripts(path: Path) -> list[str]:
+    return re.findall(r"^```python\n(.*?)^```", path.read_text(encoding="utf-8"),
+                      flags=re.S | re.M)
 
 
-def test_three_scripts_present():
-    assert len(scripts()) == 3
+SCRIPTS = [(path, i, code) for path in DOCUMENTS for i, code in enumerate(scripts(path))]
 
 
-@pytest.mark.parametrize("index", [0, 1, 2])
-def test_readme_script_runs(index, tmp_path):
-    if index == 1:  # the SSP the second script loads
+def test_the_readme_has_one_script_and_the_master_doc_two():
+    assert len(scripts(ROOT / "README.md")) == 1
+    assert len(scripts(ROOT / "docs" / "master.md")) == 2
+
+
+@pytest.mark.parametrize("path,index,code", SCRIPTS,
+                         ids=[f"{p.relative_to(ROOT).as_posix()}:{i}" for p, i, _ in SCRIPTS])
+def test_doc_script_runs(path, index, code, tmp_path):
+    if 'load_ssp("system.ssp")' in code:                   # the SSP the script loads
         done = subprocess.run([sys.executable, "-m", "vbi_cosim.cli.main", "export-ssp",
                                "--out", str(tmp_path / "system.ssp")],
                               capture_output=True, text=True, timeout=300)
         assert done.returncode == 0, done.stderr
-    done = subprocess.run([sys.executable, "-c", scripts()[index]], cwd=tmp_path,
+    done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path,
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert "True" in done.stdout or "error" in done.stdout
-    if index == 0:
-        assert "['bridge', 'vehicle']" in done.stdout and "completed" in done.stdout
-    if index == 1:
-        assert (tmp_path / "ssp-timeseries.csv").stat().st_size > 1000
-    if index == 2:
+    if "for coupling in" in code:                          # the README's comparison
         assert re.search(r"iterative\s+max error of the midspan deflection \d\.\de-(09|1\d)",
                          done.stdout), done.stdout
+        return
+    assert "True" in done.stdout, done.stdout
+    if "ensure_fmus" in code:
+        assert "['bridge', 'vehicle']" in done.stdout and "completed" in done.stdout
+    if "load_ssp" in code:
+        assert (tmp_path / "ssp-timeseries.csv").stat().st_size > 1000
