@@ -247,6 +247,23 @@ def test_document_references_in_docstrings_resolve():
     assert not problems, "\n".join(problems)
 
 
+def test_document_references_in_help_and_messages_resolve():
+    """A string of the code that is not a docstring (a command's help, an error
+    message, a unit note) and names a document (``docs/...``, the physics notes)
+    names one that exists."""
+    problems = []
+    for path in CODE:
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        docs = {id(node.value) for node in ast.walk(tree) if isinstance(node, ast.Expr)}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str) \
+                    and id(node) not in docs \
+                    and re.search(r"docs/|physics[- ]notes", node.value):
+                problems += [f"{rel(path)}:{node.lineno}: {p.partition(': ')[2]}"
+                             for p in references(node.value, ROOT, None)]
+    assert not problems, "\n".join(problems)
+
+
 def test_the_reference_check_catches_stale_references():
     assert references("see physics-notes section 8", ROOT, None)
     assert references("(physics notes section 4)", ROOT, None)
