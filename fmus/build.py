@@ -1,9 +1,11 @@
-"""Build the three VBI FMUs with pythonfmu: isolated, reproducible, cached.
+"""Build the four VBI FMUs (HalfCarVehicle, PlanarVehicle, ModalBridge, RoadProfile)
+with pythonfmu: isolated, reproducible, cached.
 
 Each FMU packs its code as one private package whose name is unique to the FMU
 and its build, ``vbi_<model>_<digest>`` (the model identifier in lower case and
 12 hex digits of the FMU's digest): the runtime modules of ``fmus``, its class
-module and a copy of ``vbi_cosim``, imported relatively. pythonfmu's entry script
+module and a copy of the physics core ``vbi_cosim.core`` (as ``<package>.core``),
+imported relatively. pythonfmu's entry script
 ``<package>_fmu.py`` only imports the class. So nothing of ours enters a host's
 ``sys.modules`` under a generic name, and FMUs of different builds run side by
 side in one process, each its own code. Everything an FMU runs is imported when

@@ -6,10 +6,13 @@ import sys
 
 
 def register_build(sub) -> None:
-    p = sub.add_parser("build-fmus", help="build the three VBI FMUs",
-                       description="Build HalfCarVehicle, ModalBridge and RoadProfile FMUs "
-                                   "(pythonfmu, vbi_cosim packed inside); skipped when "
-                                   "the sources are unchanged.")
+    p = sub.add_parser("build-fmus", help="build the default VBI FMUs (of a lone half-car)",
+                       description="Build the HalfCarVehicle, ModalBridge and RoadProfile "
+                                   "FMUs of a lone half-car (pythonfmu, the physics core "
+                                   "packed inside); skipped when the sources are "
+                                   "unchanged. The fourth, PlanarVehicle, and a "
+                                   "ModalBridge of any other bridge are built for their "
+                                   "scenario by export-ssp and simulate --method cosim.")
     p.add_argument("--out", metavar="DIR",
                    help="output folder (default: a per-user cache folder, printed)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")

@@ -1,10 +1,12 @@
-"""The interface of the three VBI FMUs: one source of truth for names and wiring.
+"""The interface of the four VBI FMUs (HalfCarVehicle, PlanarVehicle, ModalBridge,
+RoadProfile): one source of truth for names and wiring.
 
 The FMU scripts register their variables from these tables, the SSP export writes
 its connectors and connections from them, and the master imports the names from
-here. Units are SI; sign convention of ``physics-notes.md``: displacements positive
-up, pitch positive nose-up, contact forces positive pushing the deck down, axle
-positions measured along the road from the bridge's left support.
+here. Units are SI; sign convention of ``docs/physics.md``, section 2:
+displacements positive up, pitch positive nose-up, contact forces positive pushing
+the deck down, axle positions measured along the road from the bridge's left
+support.
 
 Dependencies (``depends``) are the *inputs* an output depends on algebraically at
 one communication point (FMI 2.0 ModelStructure/Outputs): the contact forces on

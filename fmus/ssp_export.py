@@ -1,11 +1,13 @@
 """SSP 1.0 export of the VBI system: SystemStructure.ssd + the FMUs in resources/.
 
-The SSD lists the three components with their connectors (unit on every Real),
-the parameter values of a scenario as inline ParameterBindings, the connections of
-``fmus.interface``, system output connectors (midspan deflection and contact
-forces, ``interface.SYSTEM_OUTPUTS``) wired from the components, the SI units, a
-DefaultExperiment (start 0, stop = the crossing time rounded up to a whole number
-of steps) and the OMSimulator ``org.openmodelica`` fixed-step annotation.
+The SSD lists the components (a lone half-car's three: HalfCarVehicle, ModalBridge,
+RoadProfile; else a vehicle FMU per vehicle, the bridge and a road per lane) with
+their connectors (unit on every Real), the parameter values of a scenario as
+inline ParameterBindings, the connections of ``fmus.interface``, system output
+connectors (midspan deflection and contact forces, ``interface.SYSTEM_OUTPUTS``)
+wired from the components, the SI units, a DefaultExperiment (start 0, stop = the
+crossing time rounded up to a whole number of steps) and the OMSimulator
+``org.openmodelica`` fixed-step annotation.
 
 The FMUs packed are built with the scenario's values as their start values
 (``interface.start_values``), so a host that ignores the SSD's parameter bindings

@@ -47,3 +47,14 @@ def test_doc_script_runs(path, index, code, tmp_path):
         assert "['bridge', 'vehicle']" in done.stdout and "completed" in done.stdout
     if "load_ssp" in code:
         assert (tmp_path / "ssp-timeseries.csv").stat().st_size > 1000
+
+
+def test_the_truck_example_of_the_tutorial_runs(tmp_path):
+    """docs/examples/truck_im_table.py, as docs/tutorial.md runs it, on one truck,
+    one road class and one realisation."""
+    done = subprocess.run([sys.executable, str(ROOT / "docs" / "examples" / "truck_im_table.py"),
+                           "--realisations", "1", "--vehicles", "eu-5-axle", "--classes", "A-B"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    rows = re.findall(r"^\| eu-5-axle \| A-B \| (\d+) \|", done.stdout, flags=re.M)
+    assert len(rows) == 4, done.stdout

@@ -321,10 +321,7 @@ def test_configuration_doc_names_every_key():
 
 def test_configuration_doc_examples_load():
     from vbi_cosim.config import scenario_from_dict
-    try:
-        import tomllib
-    except ModuleNotFoundError:                            # Python 3.10
-        import tomli as tomllib
+    import tomllib
     blocks = re.findall(r"```toml\n(.*?)```", read("docs", "configuration.md"), flags=re.S)
     assert blocks
     for block in blocks:

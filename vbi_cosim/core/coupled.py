@@ -10,7 +10,7 @@ vehicle's direction, so d/dt phi(x(t)) = v phi'):
     C[d, q] -= c phi^T                  C[q, d] -= c phi     C[q, q] += c phi phi^T
     Q[d]    += k r + c r'               Q[q]    -= phi (W + k r + c r')
 
-(r' = v dr/dx with the signed v), the equations of physics-notes section 4, with
+(r' = v dr/dx with the signed v), the equations of docs/physics.md, section 5, with
 K(t), C(t), Q(t) rebuilt at each step (``coupled_system_at``, or ``coupled_stacks``
 for many steps).
 

@@ -4,7 +4,7 @@ Output points of a beam bridge (``output_points``): ``midspan_<i>`` (deflection 
 moment, i = 1 .. spans), ``support_<j>`` (reaction, j = 0 .. spans, left to right;
 also the moment over an interior support and at a fixed end). SI units; w up
 positive, moments sagging positive (a hogging moment over a pier is negative),
-reactions positive upward, forces F_i positive down (physics-notes section 1).
+reactions positive upward, forces F_i positive down (docs/physics.md, section 8.1).
 
 Each effect E is linear in the FE state. Static: for the loads F_i at x_i,
 E_static = sum_i F_i G(x_i) with G the influence line of E, evaluated exactly from
@@ -15,7 +15,7 @@ section is taken from. Moments and reactions come from the element end forces
 s_e = k_e u_e - f_e (exact nodal forces of Hermite elements for point loads), not
 from second derivatives of a truncated series.
 
-Dynamic (mode-acceleration method, physics-notes section 8): with the modal load
+Dynamic (mode-acceleration method, docs/physics.md, section 8.1): with the modal load
 p_n = -sum_i phi_n(x_i) F_i,
 
     E(t) = E_static(F(t)) + sum_n E_n (q_n - p_n / omega_n^2)

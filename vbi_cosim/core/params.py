@@ -4,7 +4,7 @@ Every field is validated on construction; a bad value raises ``ValueError`` with
 message that names the field, its value and the allowed range. Variants are made
 with ``dataclasses.replace``, which validates again.
 
-Sign convention (see ``physics-notes.md``): vertical displacements positive upward,
+Sign convention (``docs/physics.md``, section 2): vertical displacements positive upward,
 pitch positive nose-up, contact forces positive when they push the deck down.
 """
 from __future__ import annotations
@@ -486,7 +486,7 @@ class Axle:
     dashpot to the road, hung from its body by a suspension spring and dashpot.
 
     The suspension elongation is y_b + position theta_b - y_t (y_b, theta_b the bounce
-    and nose-up pitch of the body, physics-notes section 8)."""
+    and nose-up pitch of the body, docs/physics.md, section 3)."""
 
     position: float
     """Distance of the axle ahead (+) of the centre of mass of its body [m]
@@ -548,7 +548,7 @@ class PlanarVehicle:
 
     The pin is ``pin_tractor`` ahead (+) of the tractor's centre of mass and
     ``pin_trailer`` ahead of the trailer's, so the constraint is
-    y_1 + pin_tractor theta_1 = y_2 + pin_trailer theta_2 (physics-notes section 8).
+    y_1 + pin_tractor theta_1 = y_2 + pin_trailer theta_2 (docs/physics.md, section 3).
     ``name`` and ``citation`` say where the numbers come from (presets fill them)."""
 
     bodies: tuple

@@ -1,8 +1,8 @@
 """Unilateral tyre contact: a wheel can leave the road or the deck.
 
 A tyre pushes, it never pulls. With the spring part S_i = W_i + k_t (y_c - y_t)
-and the contact force F_i = S_i + c_t (y_c' - y_t') of wheel i (physics-notes
-section 8), a wheel on the road stays on while F_i > 0 and lifts off when F_i
+and the contact force F_i = S_i + c_t (y_c' - y_t') of wheel i (docs/physics.md,
+section 3), a wheel on the road stays on while F_i > 0 and lifts off when F_i
 reaches 0; an airborne wheel exerts no force (its axle flies under its
 unbalanced weight) and touches down when the gap closes, S_i reaching 0 from
 below, with F_i > 0 (without tyre damping S = F). Between switches the coupled

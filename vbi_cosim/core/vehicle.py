@@ -1,6 +1,6 @@
 """Vehicle models as linear systems on a rigid road.
 
-The general planar vehicle (``params.PlanarVehicle``, physics-notes section 8): body
+The general planar vehicle (``params.PlanarVehicle``, docs/physics.md, section 3): body
 b has bounce y_b and nose-up pitch theta_b about its centre of mass; axle i of body
 b(i), at d_i ahead of that centre, has the hop y_ti. With the suspension
 elongations e = B z, e_i = y_b(i) + d_i theta_b(i) - y_ti, the potential and
@@ -224,7 +224,7 @@ def half_car_matrices(car: HalfCar) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     ``planar_matrices`` of one body with axles at +a1 and -a2.
 
     Theta is positive nose-up; suspension deflections d1 = y_s + a1 theta - y_t1 and
-    d2 = y_s - a2 theta - y_t2 (physics-notes section 2).
+    d2 = y_s - a2 theta - y_t2 (docs/physics.md, section 3).
     """
     return planar_matrices(car.as_planar())
 

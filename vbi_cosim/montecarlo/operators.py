@@ -13,8 +13,8 @@ Two forms:
   A_j = [[O'_{j-1}], [T'_j]] with [y_{j-1}, z_j, z'_j] = A_j [z_{j-1}, z'_{j-1}, 1,
   u_{j-1}, u_j], y the outputs (midspan deflection, deflection under each wheel,
   contact forces, load effects) and u_j the road's load on the tyres, g_i = k_i r_i
-  + c_i r'_i per wheel (the road enters the equations only so, physics-notes
-  section 4). ``plan`` groups them into products of several steps composed
+  + c_i r'_i per wheel (the road enters the equations only so, docs/physics.md,
+  section 5). ``plan`` groups them into products of several steps composed
   beforehand.
 
 The load effects (``load_effects``) are linear in the state and the road: with

@@ -48,7 +48,7 @@ class Hypothesis:
     """``correct`` (= the paper's matrices eqs. 8-9), ``printed`` (eqs. 1-4 as
     printed), ``printed-eq1`` / ``printed-eq4`` (one equation's typos only)."""
     coupling: str = "stiffness"
-    """``stiffness`` (physics notes section 4) or ``inertia`` (the paper's eq. 26:
+    """``stiffness`` (docs/physics.md, section 5) or ``inertia`` (the paper's eq. 26:
     the deck sees W_i plus the vehicle's inertia forces distributed statically)."""
     roughness_rows: str = "correct"
     """``correct`` (k_ti r_i on y_t1, y_t2) or ``shifted`` (on theta, y_t1: eq. 28
