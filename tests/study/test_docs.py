@@ -213,18 +213,43 @@ def _module_file(parts: list[str]) -> tuple[Path | None, list[str]]:
     return None, parts
 
 
-@pytest.mark.parametrize("path", MARKDOWN, ids=rel)
-def test_module_paths_and_files_named_in_the_docs_exist(path):
-    text = path.read_text(encoding="utf-8")
-    problems = []
+def defined_names(source: Path) -> set[str]:
+    """The names a module defines at its top level: functions, classes, assigned
+    names, imported names and the string keys of a top-level dict (a lazy export
+    table such as ``vbi_cosim._EXPORTS``)."""
+    names = set()
+    for node in ast.parse(source.read_text(encoding="utf-8")).body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            names |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            names |= {t.id for t in targets if isinstance(t, ast.Name)}
+            if isinstance(node.value, ast.Dict):
+                names |= {k.value for k in node.value.keys
+                          if isinstance(k, ast.Constant) and isinstance(k.value, str)}
+    return names
+
+
+def unresolved_module_paths(text: str) -> list[str]:
+    """Each dotted ``vbi_cosim.`` name in ``text`` that is no module, or whose first
+    name after the module is not defined there (entry-point groups excepted)."""
     groups = set(re.findall(r'entry-points\."([\w.]+)"', read("pyproject.toml")))
+    problems = []
     for name in sorted(set(re.findall(r"\bvbi_cosim(?:\.[A-Za-z_]\w*)+", text)) - groups):
         source, rest = _module_file(name.split("."))
         if source is None:
             problems.append(f"{name}: no such module")
-        elif rest and not re.search(rf"\b{re.escape(rest[0])}\b",
-                                    source.read_text(encoding="utf-8")):
+        elif rest and rest[0] not in defined_names(source):
             problems.append(f"{name}: {rel(source)} defines no {rest[0]}")
+    return problems
+
+
+@pytest.mark.parametrize("path", MARKDOWN, ids=rel)
+def test_module_paths_and_files_named_in_the_docs_exist(path):
+    text = path.read_text(encoding="utf-8")
+    problems = unresolved_module_paths(text)
     for span in re.findall(r"`([^`\s]+)`", text):
         if re.fullmatch(r"(vbi_cosim|fmus|master|tests|docs)/[\w./-]*", span) \
                 and not (ROOT / span).exists():
@@ -244,6 +269,14 @@ def test_document_references_in_docstrings_resolve():
             for p in references(text, ROOT, None):
                 within, _, why = p.partition(": ")
                 problems.append(f"{rel(path)}:{line + int(within.split()[1]) - 1}: {why}")
+    assert not problems, "\n".join(problems)
+
+
+def test_module_paths_in_docstrings_resolve():
+    """A docstring that names ``vbi_cosim.core.params.Scenario`` names a module that
+    exists and a name it defines (a module moved without its docstrings fails)."""
+    problems = [f"{rel(path)}:{line}: {p}" for path in CODE
+                for line, text in docstrings(path) for p in unresolved_module_paths(text)]
     assert not problems, "\n".join(problems)
 
 
@@ -274,6 +307,10 @@ def test_the_reference_check_catches_stale_references():
     assert not references("see\n   ``docs/physics.md``,\n  section 8.1", ROOT, None)
     assert not references("the README cites the paper; report.md", ROOT, None)
     assert references("section 99", ROOT, DOCS / "physics.md")
+    assert unresolved_module_paths("vbi_cosim.params.Bridge, vbi_cosim.batch_march")
+    assert unresolved_module_paths("vbi_cosim.core.params.NoSuchName")
+    assert not unresolved_module_paths("vbi_cosim.core.params.Scenario, vbi_cosim.solve, "
+                                       "vbi_cosim.fmus.build.ensure_fmu, vbi_cosim.solvers")
 
 
 # -- what the documents must contain ---------------------------------------------
