@@ -5,10 +5,10 @@ Each FMU packs its code as one private package whose name is unique to the FMU
 and its build, ``vbi_<model>_<digest>`` (the model identifier in lower case and
 12 hex digits of the FMU's digest): the runtime modules of ``fmus``, its class
 module and a copy of the physics core ``vbi_cosim.core`` (as ``<package>.core``),
-imported relatively. pythonfmu's entry script
-``<package>_fmu.py`` only imports the class. So nothing of ours enters a host's
-``sys.modules`` under a generic name, and FMUs of different builds run side by
-side in one process, each its own code. Everything an FMU runs is imported when
+imported relatively. pythonfmu's entry script ``<package>_fmu.py`` only imports
+the class. So nothing of ours enters a host's ``sys.modules`` under a generic
+name, and FMUs of different builds run side by side in one process, each its own
+code. Everything an FMU runs is imported when
 its first instance is made, so a host that deletes the extracted folder
 afterwards (fmpy's ``simulate_fmu`` does) can still make more instances.
 

@@ -6,7 +6,7 @@ import sys
 
 
 def register_build(sub) -> None:
-    p = sub.add_parser("build-fmus", help="build the default VBI FMUs (of a lone half-car)",
+    p = sub.add_parser("build-fmus", help="build the default VBI FMUs (a lone half-car)",
                        description="Build the HalfCarVehicle, ModalBridge and RoadProfile "
                                    "FMUs of a lone half-car (pythonfmu, the physics core "
                                    "packed inside); skipped when the sources are "

@@ -4,8 +4,9 @@ Every field is validated on construction; a bad value raises ``ValueError`` with
 message that names the field, its value and the allowed range. Variants are made
 with ``dataclasses.replace``, which validates again.
 
-Sign convention (``docs/physics.md``, section 2): vertical displacements positive upward,
-pitch positive nose-up, contact forces positive when they push the deck down.
+Sign convention (``docs/physics.md``, section 2): vertical displacements positive
+upward, pitch positive nose-up, contact forces positive when they push the deck
+down.
 """
 from __future__ import annotations
 
