@@ -8,9 +8,9 @@ module and a copy of the physics core ``vbi_cosim.core`` (as ``<package>.core``)
 imported relatively. pythonfmu's entry script ``<package>_fmu.py`` only imports
 the class. So nothing of ours enters a host's ``sys.modules`` under a generic
 name, and FMUs of different builds run side by side in one process, each its own
-code. Everything an FMU runs is imported when
-its first instance is made, so a host that deletes the extracted folder
-afterwards (fmpy's ``simulate_fmu`` does) can still make more instances.
+code. Everything an FMU runs is imported when its first instance is made, so a
+host that deletes the extracted folder afterwards (fmpy's ``simulate_fmu`` does)
+can still make more instances.
 
 The digest is a SHA-256 over the packed sources, the pythonfmu version, the model
 identifier and the start values the FMU is built with; the GUID is derived from
