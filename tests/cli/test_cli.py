@@ -3,13 +3,13 @@ import csv
 import json
 import math
 import os
-import shutil
 import subprocess
 import sys
 
 import pytest
+from entry_point import VBI_COSIM
 
-EXE = shutil.which("vbi-cosim")
+EXE = VBI_COSIM
 CMD = [EXE] if EXE else [sys.executable, "-m", "vbi_cosim.cli.main"]
 
 

@@ -1,12 +1,12 @@
 """build-fmus and export-ssp through the installed entry point."""
 import os
-import shutil
 import subprocess
 import zipfile
 
 import pytest
+from entry_point import VBI_COSIM
 
-EXE = shutil.which("vbi-cosim")
+EXE = VBI_COSIM
 pytestmark = pytest.mark.skipif(EXE is None, reason="vbi-cosim not installed")
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from vbi_cosim.fmus import pythonfmu_binary
+from entry_point import VBI_COSIM
 
 CHILD = textwrap.dedent("""
     import sys
@@ -105,7 +106,7 @@ def ssp(request, tmp_path_factory, built):
 
 def test_run_ssp_never_aborts_at_exit(ssp, tmp_path):
     ssp, loops = ssp
-    exe = shutil.which("vbi-cosim")
+    exe = VBI_COSIM
     assert exe, "the vbi-cosim command is not installed"
     commands = [[exe, "run-ssp", str(ssp), "--stop-time", "0.5", "--step", "0.01",
                  "--out", str(tmp_path / ("o" * (1 + i)))] for i in range(loops)]

@@ -10,12 +10,12 @@ maximum 6.8172 mm (cosim) vs 6.8229 mm (monolithic), 0.083 % of the deflection.
 """
 import json
 import os
-import shutil
 import subprocess
 
 import pytest
+from entry_point import VBI_COSIM
 
-EXE = shutil.which("vbi-cosim")
+EXE = VBI_COSIM
 pytestmark = pytest.mark.skipif(EXE is None, reason="vbi-cosim not installed")
 
 COSIM = ["simulate", "--method", "cosim", "--coupling", "jacobi", "--step", "0.01",

@@ -7,7 +7,6 @@ ignores the SSD sees, the FMUs run by fmpy with no parameter set at all.
 import dataclasses
 import hashlib
 import math
-import shutil
 import subprocess
 import zipfile
 from xml.etree import ElementTree
@@ -20,10 +19,11 @@ from vbi_cosim.fmus.build import ensure_fmus
 from vbi_cosim.fmus.ssp_export import stop_time_on_grid, write_ssp
 from vbi_cosim.core import presets
 from vbi_cosim.core.road import road_profile
+from entry_point import VBI_COSIM
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 SSC = "{http://ssp-standard.org/SSP1/SystemStructureCommon}"
-EXE = shutil.which("vbi-cosim")
+EXE = VBI_COSIM
 
 
 def rough_scenario():

@@ -2,7 +2,6 @@
 run, or a Ctrl-C. Each child gets a temporary folder of its own (TMPDIR) that
 the test lists before and after."""
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -13,8 +12,9 @@ import pytest
 
 from vbi_cosim.fmus.ssp_export import write_ssp
 from vbi_cosim.core import presets
+from entry_point import VBI_COSIM
 
-EXE = shutil.which("vbi-cosim")
+EXE = VBI_COSIM
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,6 @@ import copy
 import json
 import math
 import os
-import shutil
 import subprocess
 import sys
 
@@ -16,8 +15,9 @@ import pytest
 from vbi_cosim.config import scenario_to_dict
 from vbi_cosim.core.params import Bridge, HalfCar, Road, Run, SprungMass
 from vbi_cosim.core.presets import teesta
+from entry_point import VBI_COSIM
 
-ENTRY_POINT = shutil.which("vbi-cosim")
+ENTRY_POINT = VBI_COSIM
 
 FIELD_NAMES = sorted({f for cls in (Bridge, HalfCar, SprungMass, Road, Run)
                       for f in cls.__dataclass_fields__}
