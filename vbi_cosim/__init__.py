@@ -1,15 +1,20 @@
-"""vbi-cosim physics core: vehicle, modal bridge, road, monolithic Newmark solver.
+"""vbi-cosim: the dynamic impact factor of road bridges by vehicle-bridge interaction.
 
-Imports only numpy and scipy (no FMI library); the FMUs (``vbi_cosim.fmus``) and
-the co-simulation master (``vbi_cosim.master``) build on it and are imported only
-when asked for. The names below are what a script
-needs; they are imported on first use, so ``import vbi_cosim`` stays light::
+The names below are what a script needs; they are imported on first use, so
+``import vbi_cosim`` stays light. The physics core is ``vbi_cosim.core`` (numpy and
+scipy only, no FMI library); the FMUs (``vbi_cosim.fmus``) and the co-simulation
+master (``vbi_cosim.master``) build on it and are imported only when asked for::
 
     import vbi_cosim
-    result = vbi_cosim.solve(vbi_cosim.teesta())          # the monolithic solver
+    s = vbi_cosim.teesta()
+    result = vbi_cosim.simulate(s)                        # monolithic, Run.contact's tyres
     result.midspan_displacement                           # (n_t,) [m], up positive
+    vbi_cosim.impact_factors(result, vbi_cosim.static_crossing(s))   # fractions
 
-(``crossing``, the set-up of a run, is the submodule ``vbi_cosim.core.crossing``.)
+    seeds = vbi_cosim.realisation_seeds(2021, 20)         # the study's seed rule
+    maxima = vbi_cosim.simulate_maxima(s, vbi_cosim.random_profiles(s.road, seeds),
+                                       seeds=seeds)       # batched Monte Carlo
+    maxima.impact_factors(vbi_cosim.static_crossing(s))["midspan"]   # (20,)
 """
 from __future__ import annotations
 
@@ -30,7 +35,7 @@ _EXPORTS = {
     "solve": "solvers",
     "simulate": "core.monolithic", "static_crossing": "core.monolithic",
     "simulate_maxima": "montecarlo", "simulate_results": "montecarlo",
-    "random_profiles": "core.road",
+    "random_profiles": "core.road", "realisation_seeds": "core.road",
     "Result": "core.results",
     "impact_factors": "metrics", "summary": "metrics",
 }
@@ -47,7 +52,7 @@ if TYPE_CHECKING:
     from .core.presets import (VEHICLE_PRESETS, continuous_3, h20_44, preset, teesta,
                                teesta_bridge, vehicle_preset)
     from .core.results import Result
-    from .core.road import random_profiles
+    from .core.road import random_profiles, realisation_seeds
     from .solvers import solve
 
 

@@ -10,7 +10,8 @@ tyre of the paper (``"linear"``: the tyre may pull the deck up), and the number 
 realisations in which a wheel lifted off. Everything else is the ``teesta``
 preset (50 m span, 10 modes, 40 elements, dt = 1 ms, 50 m approach, roughness band
 0.01-3 cycle/m, static reference with the full axle loads). The realisations run
-through the study's own runner (``vbi_cosim.study.runner.run_case``).
+on the batched Monte Carlo (``vbi_cosim.simulate_maxima``), the IM against the
+static crossing of the same scenario (``vbi_cosim.static_crossing``).
 
 Run from a checkout:  python docs/examples/truck_im_table.py [--realisations N]
 Prints a Markdown table (IM in percent).
@@ -21,29 +22,26 @@ import argparse
 import time
 from dataclasses import replace
 
-from vbi_cosim.core.params import KMH
-from vbi_cosim.core.presets import VEHICLE_PRESETS, teesta, vehicle_preset
-from vbi_cosim.study.runner import run_case
-from vbi_cosim.study.scenarios import Case, realisation_seeds
+import numpy as np
+
+import vbi_cosim
+from vbi_cosim import KMH, VEHICLE_PRESETS
 
 CLASSES = ("A-B", "C-D")
 SPEEDS_KMH = (40.0, 60.0, 80.0, 100.0)
 
 
 def cell(vehicle: str, road_class: str, speed_kmh: float, contact: str, seeds,
-         share: dict) -> dict:
-    """The study's records of one (vehicle, class, speed, contact)."""
-    base = teesta()
-    s = replace(base, vehicle=vehicle_preset(vehicle),
+         share: dict) -> tuple:
+    """(midspan IM per realisation, lift-off per realisation) of one (vehicle,
+    class, speed, contact); ``share`` keeps the step operators of one speed."""
+    base = vbi_cosim.teesta()
+    s = replace(base, vehicle=vbi_cosim.vehicle_preset(vehicle),
                 road=replace(base.road, road_class=road_class),
                 run=replace(base.run, speed=speed_kmh * KMH, contact=contact))
-    case = Case("default", "rough", road_class, speed_kmh, s, tuple(seeds))
-    return run_case(case, points=10, share=share)
-
-
-def mean(values) -> float:
-    values = list(values)
-    return sum(values) / len(values)
+    maxima = vbi_cosim.simulate_maxima(s, vbi_cosim.random_profiles(s.road, seeds),
+                                       seeds=seeds, share=share)
+    return maxima.impact_factors(vbi_cosim.static_crossing(s))["midspan"], maxima.lift_off
 
 
 def main(argv=None) -> int:
@@ -56,7 +54,7 @@ def main(argv=None) -> int:
                    help="comma-separated road classes (default A-B,C-D)")
     args = p.parse_args(argv)
     classes = args.classes.split(",")
-    seeds = realisation_seeds(args.seed, args.realisations)
+    seeds = vbi_cosim.realisation_seeds(args.seed, args.realisations)
     n = args.realisations
     print(f"Midspan IM [%], Teesta bridge (50 m), mean over the same {n} roughness "
           f"realisations per cell (base seed {args.seed}); lift-off: realisations in "
@@ -70,14 +68,12 @@ def main(argv=None) -> int:
         for speed in SPEEDS_KMH:
             share = {}                          # operators shared within one speed
             for road_class in classes:
-                uni = cell(vehicle, road_class, speed, "unilateral", seeds, share)
-                lin = cell(vehicle, road_class, speed, "linear", seeds, share)
-                lifted = sum(bool(r["lift_off"]) for r in uni["records"])
+                im_u, lift_u = cell(vehicle, road_class, speed, "unilateral", seeds, share)
+                im_l, lift_l = cell(vehicle, road_class, speed, "linear", seeds, share)
                 # the first lift-off is where the linear tyre first pulls
-                assert lifted == sum(bool(r["lift_off"]) for r in lin["records"])
-                rows[road_class, speed] = (
-                    100 * mean(r["im"]["midspan"] for r in uni["records"]),
-                    100 * mean(r["im"]["midspan"] for r in lin["records"]), lifted)
+                assert np.array_equal(lift_u, lift_l)
+                rows[road_class, speed] = (100 * np.mean(im_u), 100 * np.mean(im_l),
+                                           int(np.sum(lift_u)))
         for road_class in classes:
             for speed in SPEEDS_KMH:
                 im_u, im_l, lifted = rows[road_class, speed]

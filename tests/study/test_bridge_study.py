@@ -77,7 +77,7 @@ def test_points_im_is_the_governing_ratio_of_the_runs(girder_study):
     from vbi_cosim.core.load_effects import crossing_load_effects
     from vbi_cosim.core.monolithic import simulate_vbi, static_crossing
     from vbi_cosim.study import load_study_config
-    from vbi_cosim.study.scenarios import realisation_seeds
+    from vbi_cosim.core.road import realisation_seeds
     out, _ = girder_study
     folder = os.path.dirname(out)
     base, settings = load_study_config(os.path.join(folder, "study.toml"), "continuous-3")

@@ -18,7 +18,7 @@ from vbi_cosim.core.monolithic import static_crossing
 from vbi_cosim.core.params import KMH, Bridge, Girder, Road, Run, Scenario, TrafficVehicle
 from vbi_cosim.core.presets import h20_44, vehicle_preset
 from vbi_cosim.solvers import solve
-from vbi_cosim.study.scenarios import realisation_seed
+from vbi_cosim.core.road import realisation_seed
 from vbi_cosim.study.traffic import CLEAR_GAP, TRAFFIC, convoy, meeting
 
 from .conftest import load

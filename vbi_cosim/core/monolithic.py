@@ -190,9 +190,13 @@ def static_loads_for(scenario: Scenario) -> np.ndarray:
                            for tv in scenario.vehicles])
 
 
-def static_crossing(crossing: Crossing) -> Result:
+def static_crossing(crossing: Crossing | Scenario) -> Result:
     """Quasi-static crossing of the static reference loads (same modal basis), on the
-    same time grid; deflections are those of the truncated modal model."""
+    same time grid; deflections are those of the truncated modal model. The static
+    reference of every impact factor (``metrics.impact_factors(result, static)``);
+    given a Scenario, its crossing is set up first."""
+    if isinstance(crossing, Scenario):
+        crossing = make_crossing(crossing)
     loads = static_loads_for(crossing.scenario)
     forces = np.broadcast_to(loads, crossing.positions.shape)
     q = -np.einsum("tin,ti->tn", crossing.shapes, forces) / crossing.basis.omega**2

@@ -25,8 +25,8 @@ from .params import Road
 
 __all__ = ["N0", "GridPoints", "RoadProfile", "SampleGrid", "gd_n0", "harmonics",
            "interpolate", "lane_road", "lane_seed", "measured_profile", "paper_amplitude",
-           "psd", "random_phases", "random_profile", "random_profiles", "road_profile",
-           "smooth_profile", "synthesise"]
+           "psd", "random_phases", "random_profile", "random_profiles", "realisation_seed",
+           "realisation_seeds", "road_profile", "smooth_profile", "synthesise"]
 
 N0 = 0.1
 """Reference spatial frequency n0 of ISO 8608 [cycle/m]."""
@@ -280,6 +280,19 @@ def road_profile(road: Road) -> RoadProfile:
     if road.profile is not None:
         return measured_profile(road.profile)
     return random_profile(road)
+
+
+def realisation_seed(base_seed: int, i: int) -> int:
+    """The road seed of roughness realisation ``i`` of a Monte Carlo run with base
+    seed ``base_seed``: ``int(numpy.random.SeedSequence([base_seed, i])
+    .generate_state(1)[0])``, a function of (base_seed, i) only, so a realisation's
+    road is the same however the runs are split or ordered."""
+    return int(np.random.SeedSequence([int(base_seed), int(i)]).generate_state(1)[0])
+
+
+def realisation_seeds(base_seed: int, n: int) -> tuple:
+    """``realisation_seed(base_seed, i)`` for i = 0 .. n - 1."""
+    return tuple(realisation_seed(base_seed, i) for i in range(n))
 
 
 def lane_seed(seed: int, lane: int) -> int:

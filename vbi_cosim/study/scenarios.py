@@ -29,10 +29,10 @@ import hashlib
 import json
 from dataclasses import dataclass, replace
 
-import numpy as np
 
 from ..config import scenario_to_dict
 from ..core.params import KMH, Scenario
+from ..core.road import realisation_seeds
 from .settings import StudySettings
 
 CACHE_VERSION = 3
@@ -40,15 +40,6 @@ CACHE_VERSION = 3
 
 VARIANTS = ("default", "paper")
 KINDS = ("rough", "smooth", "moving-loads", "cosim", "traffic")
-
-
-def realisation_seed(base_seed: int, i: int) -> int:
-    """The road seed of realisation i (deterministic, independent of execution)."""
-    return int(np.random.SeedSequence([int(base_seed), int(i)]).generate_state(1)[0])
-
-
-def realisation_seeds(base_seed: int, n: int) -> tuple:
-    return tuple(realisation_seed(base_seed, i) for i in range(n))
 
 
 @dataclass(frozen=True)

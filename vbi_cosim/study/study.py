@@ -10,7 +10,8 @@ from .. import io
 from . import analysis, bridge_points, paper, paper_comparison, plots, report, traffic
 from .estimate import LONG_RUN_S, check_feasible, estimate
 from .executors import default_workers, execute
-from .scenarios import realisation_seeds, study_cases, variant_scenario
+from ..core.road import realisation_seeds
+from .scenarios import study_cases, variant_scenario
 from .settings import StudySettings, study_to_toml
 
 

@@ -34,7 +34,8 @@ import numpy as np
 
 from ..core.params import Scenario, TrafficVehicle
 from ..core.presets import vehicle_label
-from .scenarios import Case, at_speed, realisation_seeds
+from ..core.road import realisation_seeds
+from .scenarios import Case, at_speed
 from .statistics import CHARACTERISTIC, describe
 from .tables import Table
 

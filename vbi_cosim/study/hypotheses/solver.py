@@ -28,7 +28,7 @@ from ...core.monolithic import static_crossing
 from ...core.newmark import NewmarkCoefficients, step_operators
 from ...core.params import GRAVITY, Scenario
 from .. import paper
-from ..scenarios import realisation_seeds
+from ...core.road import realisation_seeds
 from .models import HYPOTHESES, Hypothesis, hypothesis_scenario, vehicle_matrices
 
 
