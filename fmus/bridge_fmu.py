@@ -10,7 +10,7 @@ does not depend on the force inputs until the next step.
 
 Two builds of one class. The default build (empty ``LAYOUT``) is the simply
 supported span of constant section with a front and a rear axle
-(``interface.BRIDGE_VARIABLES``). A build from a layout (``fmus.build.bridge_spec``)
+(``interface.BRIDGE_VARIABLES``). A build from a layout (``fmus.specs.bridge_spec``)
 carries any ``params.Girder`` -- continuous spans, sections per span or segment,
 fixed ends -- or an imported modes file, as resources fixed at build time
 (``resources/bridge.json``, ``resources/modes.csv``), with N contact points and
@@ -92,7 +92,7 @@ class ModalBridge(Fmi2Slave):
 
     def __init__(self, *, layout=None, start=None, **kwargs):
         """``layout`` and ``start`` (in-process use only, e.g. from a
-        ``build.FmuSpec``): the build-time layout and start values, else the packed
+        ``specs.FmuSpec``): the build-time layout and start values, else the packed
         ``start_values.LAYOUT`` and ``START``; the resources are read from
         ``resources``. ValueError for a start value of an unknown parameter."""
         super().__init__(**kwargs)

@@ -168,7 +168,7 @@ def effect_output(point: str, effect: str) -> str:
 
 
 def bridge_variables(layout: dict) -> tuple[Variable, ...]:
-    """The variables of a ModalBridge built with ``layout`` (``fmus.build.bridge_spec``);
+    """The variables of a ModalBridge built with ``layout`` (``fmus.specs.bridge_spec``);
     an empty layout: ``BRIDGE_VARIABLES``, the two-axle simple span.
 
     Layout keys: ``contact_points`` N; ``imported_modes`` (true: the modes of

@@ -23,8 +23,9 @@ from xml.dom.minidom import parseString
 from xml.etree.ElementTree import Element, SubElement, tostring
 
 from . import interface, system_plan
-from .build import (FmuSpec, add_entry, bridge_spec, ensure_fmu, ensure_fmus, ensure_specs,
-                    link_libpython)
+from .build import add_entry, ensure_fmu, ensure_fmus, ensure_specs
+from .native_host import link_libpython
+from .specs import FmuSpec, bridge_spec
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -137,7 +138,7 @@ def structure(components, connections, exposed, stop_time: float, step: float,
 
 
 def _linked(model: str, data: bytes) -> bytes:
-    """The bytes of an FMU after :func:`build.link_libpython`, done on a copy."""
+    """The bytes of an FMU after :func:`native_host.link_libpython`, done on a copy."""
     with tempfile.TemporaryDirectory(prefix="vbi-link-") as tmp:
         copy = Path(tmp) / f"{model}.fmu"
         copy.write_bytes(data)
@@ -161,7 +162,7 @@ def write_ssp(out: str | os.PathLike, scenario, fmus: dict | None = None, *,
     ``system_outputs`` False leaves out the system output connectors, for hosts
     that cannot read connections ending on the system (libcosim 0.0.6 and ecos
     0.7.2 refuse the whole file). ``native_host`` packs copies of the FMUs made
-    loadable by a host without Python of its own (:func:`build.link_libpython`,
+    loadable by a host without Python of its own (:func:`native_host.link_libpython`,
     which says when that is safe; RuntimeError saying what is missing).
 
     ``fmus`` = {model identifier: FMU path} packs those FMUs as they are; by
@@ -252,7 +253,7 @@ def write_plan_ssp(out: str | os.PathLike, scenario, *, with_road: bool = True,
 
 def layout_bridge(scenario, fmus: dict, params: dict, fmu_dir=None) -> tuple:
     """(fmus, params, layout) with the ModalBridge replaced by the layout build of
-    ``scenario.bridge`` (any bridge but the simple span: ``build.bridge_spec``,
+    ``scenario.bridge`` (any bridge but the simple span: ``specs.bridge_spec``,
     two contact points for the half-car) and its parameter values."""
     spec = bridge_spec(scenario.bridge, len(interface.HALF_CAR_CONTACT_POINTS))
     # a name of its own, so it never overwrites the default ModalBridge of fmu_dir

@@ -14,4 +14,4 @@ START: dict[str, object] = {}
 LAYOUT: dict = {}
 """The build-time layout (JSON data) the FMU class registers its variables from
 at ``__init__``: e.g. the number of contact points, the output points, and the
-names of its resource files (``fmus.build.FmuSpec``); empty: the default FMU."""
+names of its resource files (``fmus.specs.FmuSpec``); empty: the default FMU."""

@@ -3,7 +3,7 @@ and where each result array comes from.
 
 One vehicle FMU per vehicle of ``Scenario.vehicles`` (``PlanarVehicle``, built
 for its layout; the half-car is one body on two axles), one ``ModalBridge`` with
-N contact points (N = all axles, vehicle 1's first, ``fmus.build.bridge_spec``)
+N contact points (N = all axles, vehicle 1's first, ``fmus.specs.bridge_spec``)
 and one road per lane in use (the RoadProfile FMU with a point per axle of that
 lane, or a function slave of the lane's profile evaluated by the master; lane k's
 roughness is ``vbi_cosim.core.road.lane_road(road, k)``). A vehicle with tyre dashpots
@@ -96,30 +96,30 @@ def _check_vehicles(scenario) -> None:
 def vehicle_spec(vehicle, start: dict | None = None):
     """The ``FmuSpec`` of the PlanarVehicle FMU for ``vehicle`` (its layout;
     ``start`` values built in)."""
-    from vbi_cosim.fmus import build, interface
+    from vbi_cosim.fmus import interface, specs
     layout = interface.planar_layout(vehicle)
     name = "PlanarVehicle_" + "_".join(map(str, layout["axles_per_body"])) \
         + ("_rates" if layout["contact_rates"] else "")
-    return build.FmuSpec(interface.PLANAR_VEHICLE, module=interface.PLANAR_VEHICLE_MODULE,
+    return specs.FmuSpec(interface.PLANAR_VEHICLE, module=interface.PLANAR_VEHICLE_MODULE,
                          start=start or {}, layout=layout, name=name)
 
 
 def bridge_spec(bridge, points: int, contact_rates: bool, start: dict | None = None):
     """The ``FmuSpec`` of the ModalBridge with ``points`` contact points
-    (``fmus.build.bridge_spec``), with the deck rates when ``contact_rates``."""
-    from vbi_cosim.fmus import build
+    (``fmus.specs.bridge_spec``), with the deck rates when ``contact_rates``."""
+    from vbi_cosim.fmus import specs
     name = f"ModalBridge_{points}" + ("_rates" if contact_rates else "")
-    spec = build.bridge_spec(bridge, points, start=start, name=name)
+    spec = specs.bridge_spec(bridge, points, start=start, name=name)
     if not contact_rates:
         return spec
-    return build.FmuSpec(spec.model, start=spec.start, resources=spec.resources,
+    return specs.FmuSpec(spec.model, start=spec.start, resources=spec.resources,
                          layout={**spec.layout, "contact_rates": True}, name=name)
 
 
 def road_spec(points: int, slopes: bool, start: dict | None = None):
     """The ``FmuSpec`` of a RoadProfile FMU with ``points`` points."""
-    from vbi_cosim.fmus import build, interface
-    return build.FmuSpec(interface.ROAD, start=start or {},
+    from vbi_cosim.fmus import interface, specs
+    return specs.FmuSpec(interface.ROAD, start=start or {},
                          layout={"points": points, "slopes": slopes},
                          name=f"RoadProfile_{points}" + ("_slopes" if slopes else ""))
 

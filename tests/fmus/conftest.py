@@ -11,11 +11,11 @@ def built(tmp_path_factory):
 @pytest.fixture(scope="session")
 def built_continuous(tmp_path_factory):
     """(bridge, path) of the ModalBridge built for ``presets.continuous_3_bridge()``
-    with two contact points (``build.bridge_spec``)."""
+    with two contact points (``specs.bridge_spec``)."""
     from vbi_cosim.core import presets
-    from vbi_cosim.fmus import build
+    from vbi_cosim.fmus import build, specs
     bridge = presets.continuous_3_bridge()
-    return bridge, build.ensure_fmu(build.bridge_spec(bridge, 2),
+    return bridge, build.ensure_fmu(specs.bridge_spec(bridge, 2),
                                     tmp_path_factory.mktemp("continuous"))
 
 

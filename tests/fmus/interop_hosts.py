@@ -190,7 +190,7 @@ def run_ecos_cli(ssp: Path, h: float, n: int, work: Path) -> HostRun:
     digits). It does not remove the SSP it extracts (``ecos_ssp_*`` in the temp
     folder, here the private one).
 
-    A native host needs FMUs made loadable by ``fmus.build.link_libpython``: the
+    A native host needs FMUs made loadable by ``fmus.native_host.link_libpython``: the
     unlinked pythonfmu binary does not load there, and ecos then crashes on the
     null instance (SIGSEGV in fmi2SetupExperiment).
     """

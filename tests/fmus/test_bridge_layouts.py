@@ -1,4 +1,4 @@
-"""The ModalBridge FMU built for any bridge (``build.bridge_spec``): a continuous
+"""The ModalBridge FMU built for any bridge (``specs.bridge_spec``): a continuous
 girder and a bridge of imported modes, alone in fmpy under moving constant forces.
 
 Truth: the monolithic solver of the same bridge (``monolithic.simulate_moving_loads``,
@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 
 from vbi_cosim.core import load_effects, modal, modes_file, presets
 from vbi_cosim.core.crossing import crossing
-from vbi_cosim.fmus import build, interface
+from vbi_cosim.fmus import build, interface, specs
 from vbi_cosim.core.monolithic import simulate_moving_loads
 from vbi_cosim.core.params import Girder, Run
 
@@ -108,7 +108,7 @@ def imported(tmp_path_factory):
     _beam_modes_file(csv, beam_bridge)
     bridge = Girder(spans=beam_bridge.spans, mass_per_length=beam_bridge.mass_per_length,
                     modes=beam_bridge.modes, modes_file=str(csv))
-    spec = build.bridge_spec(bridge, 2, name="ImportedBridge")
+    spec = specs.bridge_spec(bridge, 2, name="ImportedBridge")
     fmu = build.ensure_fmu(spec, folder / "fmus")
     truth = crossing(_scenario(bridge))          # read while the file still exists
     mono = simulate_moving_loads(truth)
@@ -187,20 +187,20 @@ def test_layout_model_descriptions_units_parameters_and_plain_sums(continuous, i
 
 def test_spec_digest_covers_layout_and_resources(tmp_path):
     bridge = presets.continuous_3_bridge()
-    a = build.bridge_spec(bridge, 2)
-    assert a.digest() == build.bridge_spec(bridge, 2).digest()
-    assert a.digest() != build.bridge_spec(bridge, 3).digest()          # layout
+    a = specs.bridge_spec(bridge, 2)
+    assert a.digest() == specs.bridge_spec(bridge, 2).digest()
+    assert a.digest() != specs.bridge_spec(bridge, 3).digest()          # layout
     stiffer = dataclasses.replace(bridge, flexural_rigidity=7e10)
-    assert a.digest() != build.bridge_spec(stiffer, 2).digest()         # bridge.json
-    other = build.FmuSpec(a.model, start=a.start, layout=a.layout,
+    assert a.digest() != specs.bridge_spec(stiffer, 2).digest()         # bridge.json
+    other = specs.FmuSpec(a.model, start=a.start, layout=a.layout,
                           resources={**a.resources, "extra.txt": b"x"})
     assert a.digest() != other.digest()
     with pytest.raises(ValueError, match="contact_points"):
-        build.bridge_spec(bridge, 0)
+        specs.bridge_spec(bridge, 0)
     with pytest.raises(ValueError, match="not JSON"):
-        build.FmuSpec("ModalBridge", layout={"x": {1, 2}})
+        specs.FmuSpec("ModalBridge", layout={"x": {1, 2}})
     with pytest.raises(ValueError, match="plain file name"):
-        build.FmuSpec("ModalBridge", resources={"../x": b""})
+        specs.FmuSpec("ModalBridge", resources={"../x": b""})
 
 
 def test_exported_continuous_ssp_runs_as_the_monolithic_vbi_solver(built, tmp_path):
@@ -299,7 +299,7 @@ def test_five_contact_points_in_process_are_the_monolithic_solver(tmp_path):
     mono = simulate_moving_loads(cross)
     x, w = cross.positions, cross.vehicle.static_loads
     assert x.shape[1] == 5
-    spec = build.bridge_spec(bridge, 5)
+    spec = specs.bridge_spec(bridge, 5)
     s = ModalBridge(instance_name="b", resources=str(spec.write_resources(tmp_path / "r")),
                     layout=spec.layout, start=spec.start)
     assert s._values["elements"] == 50                     # the bridge's, not Teesta's 40
@@ -327,6 +327,6 @@ def test_five_contact_points_in_process_are_the_monolithic_solver(tmp_path):
 
 def test_a_layout_build_is_reproducible_byte_for_byte(continuous, tmp_path):
     bridge, path = continuous
-    again = build.ensure_fmu(build.bridge_spec(bridge, 2), tmp_path)
+    again = build.ensure_fmu(specs.bridge_spec(bridge, 2), tmp_path)
     assert again.read_bytes() == path.read_bytes()
-    assert build.fmu_guid(again) == build.guid_of(build.bridge_spec(bridge, 2).digest())
+    assert build.fmu_guid(again) == build.guid_of(specs.bridge_spec(bridge, 2).digest())

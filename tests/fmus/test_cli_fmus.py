@@ -41,7 +41,7 @@ def test_export_ssp_bad_input_is_one_line_exit_2(tmp_path):
 def test_export_ssp_for_a_native_host_packs_fmus_linked_to_libpython(built, tmp_path):
     import sysconfig
 
-    from vbi_cosim.fmus.build import patchelf_command
+    from vbi_cosim.fmus.native_host import patchelf_command
     if not sysconfig.get_config_var("Py_ENABLE_SHARED"):
         pytest.skip("needs a shared-library build of CPython")
     folder = next(iter(built.values())).parent

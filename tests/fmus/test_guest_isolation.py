@@ -271,8 +271,8 @@ def test_two_builds_of_different_sources_run_side_by_side(built, tmp_path):
     text = params.read_text()
     assert text.count("GRAVITY = 9.81") == 1
     params.write_text(text.replace("GRAVITY = 9.81", "GRAVITY = 9.80"))
-    code = ("import sys; from pathlib import Path; from vbi_cosim.fmus import build; "
-            "build.core_dir = lambda: Path(sys.argv[2]); build.build_fmus(sys.argv[1])")
+    code = ("import sys; from pathlib import Path; from vbi_cosim.fmus import build, packing; "
+            "packing.core_dir = lambda: Path(sys.argv[2]); build.build_fmus(sys.argv[1])")
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     done = subprocess.run([sys.executable, "-c", code, str(tmp_path / "other"), str(core)],
                           cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)

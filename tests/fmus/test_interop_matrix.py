@@ -233,7 +233,7 @@ def test_fmucontainer_from_the_fmus_with_start_values_run_by_fmpy(built, referen
 @pytest.fixture(scope="module")
 def linked(reference, exported):
     """Copies of the exported FMUs made loadable by native hosts, and their SSP."""
-    from vbi_cosim.fmus.build import link_libpython
+    from vbi_cosim.fmus.native_host import link_libpython
     from vbi_cosim.fmus.ssp_export import write_ssp
     work, _, _, exported_fmus = exported
     folder = work / "linked"
@@ -306,13 +306,13 @@ def test_link_libpython_writes_the_dependency_and_keeps_the_fmu_valid(linked):
     import zipfile
     from fmpy import read_model_description
     import sysconfig
-    from vbi_cosim.fmus import build
-    from vbi_cosim.fmus.build import patchelf_command
+    from vbi_cosim.fmus import native_host
+    from vbi_cosim.fmus.native_host import patchelf_command
     fmus, _ = linked
     for model, path in fmus.items():
         read_model_description(str(path), validate=True)
         before = path.read_bytes()
-        assert build.link_libpython(path) == path and path.read_bytes() == before
+        assert native_host.link_libpython(path) == path and path.read_bytes() == before
         with zipfile.ZipFile(path) as z:
             binary = z.read(f"binaries/linux64/{model}.so")
         so = path.with_suffix(".so")
@@ -329,7 +329,7 @@ def test_link_libpython_writes_the_dependency_and_keeps_the_fmu_valid(linked):
 def test_link_libpython_refuses_a_static_build_and_says_what_is_missing(built, tmp_path,
                                                                         monkeypatch):
     import sysconfig
-    from vbi_cosim.fmus import build
+    from vbi_cosim.fmus import native_host
     fmu = tmp_path / "RoadProfile.fmu"
     shutil.copy2(built["RoadProfile"], fmu)
     before = fmu.read_bytes()
@@ -337,11 +337,11 @@ def test_link_libpython_refuses_a_static_build_and_says_what_is_missing(built, t
     monkeypatch.setattr(sysconfig, "get_config_var",
                         lambda k: 0 if k == "Py_ENABLE_SHARED" else real(k))
     with pytest.raises(RuntimeError, match="shared-library build"):
-        build.link_libpython(fmu)
+        native_host.link_libpython(fmu)
     monkeypatch.setattr(sysconfig, "get_config_var", real)
-    monkeypatch.setattr(build.shutil, "which", lambda *a, **k: None)
+    monkeypatch.setattr(native_host.shutil, "which", lambda *a, **k: None)
     with pytest.raises(RuntimeError, match="pip install patchelf"):
-        build.link_libpython(fmu)
+        native_host.link_libpython(fmu)
     assert fmu.read_bytes() == before
 
 

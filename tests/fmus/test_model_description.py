@@ -9,7 +9,7 @@ from vbi_cosim.fmus import interface
 
 
 CONTINUOUS = "ModalBridge(continuous-3)"
-"""The ModalBridge built from a layout (build.bridge_spec of continuous-3)."""
+"""The ModalBridge built from a layout (specs.bridge_spec of continuous-3)."""
 PLANAR = "PlanarVehicle(eu-5-axle)"
 """The PlanarVehicle built for the 5-axle truck (2 + 3 axles, tyre dashpots)."""
 EVERY = interface.FMU_NAMES + (CONTINUOUS, PLANAR)

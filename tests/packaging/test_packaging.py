@@ -62,13 +62,13 @@ def test_the_wheel_installs_only_vbi_cosim(tmp_path):
 def test_an_fmu_packs_exactly_the_physics_core():
     """The core files an FMU packs are the modules of vbi_cosim/core, no more: no
     study, CLI, batched Monte Carlo, FMU build or master."""
-    from vbi_cosim.fmus import build
-    packed = {p.name for p in build.core_files()}
+    from vbi_cosim.fmus import packing
+    packed = {p.name for p in packing.core_files()}
     assert packed == {"__init__.py", "params.py", "presets.py", "beam.py", "modal.py",
                       "modes_file.py", "load_effects.py", "vehicle.py", "road.py",
                       "newmark.py", "crossing.py", "coupled.py", "subsystems.py",
                       "unilateral.py", "monolithic.py", "results.py"}
-    assert all(build.core_dir() in p.parents for p in build.core_files())
+    assert all(packing.core_dir() in p.parents for p in packing.core_files())
 
 
 def test_the_core_imports_nothing_outside_itself():
