@@ -1,10 +1,13 @@
 """Atomic output: every file is written to a temporary name in its folder and
-renamed into place, so a crash never leaves a truncated file behind."""
+renamed into place, so a crash never leaves a truncated file behind. The file is
+created with the mode an ordinary ``open(path, "w")`` gives it (0666 less the
+process's umask), not the 0600 of a temporary file."""
 from __future__ import annotations
 
 import json
 import os
 import tempfile
+import threading
 from contextlib import contextmanager
 
 import numpy as np
@@ -15,15 +18,33 @@ __all__ = ["atomic_path", "write_csv", "write_json", "write_outputs", "write_tex
            "write_timeseries"]
 
 
+_UMASK_LOCK = threading.Lock()
+
+
+def current_umask() -> int:
+    """The process's file-mode creation mask (read by setting it and restoring it at
+    once: the only portable way; a lock keeps two threads of ours from racing)."""
+    with _UMASK_LOCK:
+        mask = os.umask(0o077)
+        os.umask(mask)
+    return mask
+
+
 @contextmanager
 def atomic_path(path: str):
-    """Yield a temporary path beside ``path``; rename it to ``path`` on success,
-    delete it on failure."""
+    """Yield a temporary path beside ``path``, created with mode 0666 & ~umask (what
+    ``open(path, "w")`` would give); rename it to ``path`` on success, delete it on
+    failure."""
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp",
                                dir=folder)
-    os.close(fd)
+    try:
+        # mkstemp creates 0600 whatever the umask: a shared output folder must be
+        # readable by whom the umask allows
+        os.fchmod(fd, 0o666 & ~current_umask())
+    finally:
+        os.close(fd)
     try:
         yield tmp
         os.replace(tmp, path)
