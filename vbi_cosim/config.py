@@ -25,11 +25,12 @@ import tomllib
 from .core.params import (KMH, MAX_SPEED, VEHICLE_MODELS, Axle, Body, Bridge, Girder,
                      PlanarVehicle, Road, Run, Scenario, Segment, TrafficVehicle)
 from .core.presets import VEHICLE_PRESETS, preset, preset_name, vehicle_preset
+from .metrics import speed_kmh
 
 __all__ = ["GIRDER_KEYS", "ConfigError", "VEHICLE_CONFIG_MODELS", "bridge_to_dict",
-           "load_config", "read_toml", "resolve_scenario", "scenario_from_dict",
-           "scenario_to_dict", "scenario_to_toml", "toml_value", "traffic_from_list",
-           "traffic_to_list", "vehicle_to_dict"]
+           "load_config", "read_toml", "resolve_scenario", "road_class_name",
+           "scenario_from_dict", "scenario_to_dict", "scenario_to_toml", "toml_value",
+           "traffic_from_list", "traffic_to_list", "user_message", "vehicle_to_dict"]
 
 _SECTIONS = ("bridge", "vehicle", "road", "run")
 _TRAFFIC = "vehicles"
@@ -79,6 +80,48 @@ UNITS = {
 
 class ConfigError(ValueError):
     """A configuration that cannot be used; the message names the key."""
+
+
+_USER_SECTIONS = {"Bridge": "[bridge]", "Girder": "[bridge]", "Segment": "[bridge] segments",
+                  "Road": "[road]", "Run": "[run]", "HalfCar": "[vehicle]",
+                  "SprungMass": "[vehicle]", "PlanarVehicle": "[vehicle]",
+                  "Body": "[[vehicle.bodies]]", "Axle": "[[vehicle.bodies.axles]]",
+                  "TrafficVehicle": "[[vehicles]]"}
+_USER_KEYS = {("Road", "road_class"): "class", ("Run", "speed"): "speed [m/s]"}
+_FIELD_RE = None
+
+
+def user_message(text: str, flags: dict | None = None) -> str:
+    """A validation message in the words of the user: a field the command line set
+    by a flag (``flags``: {"Road.road_class": "--road", ...}) named by that flag
+    (``Road.road_class = 'b'`` -> ``--road 'b'``), any other field by its config
+    section and key (``Bridge.damping_ratio`` -> ``[bridge] damping_ratio``,
+    ``Road.road_class`` -> ``[road] class``). Text without a field name is returned
+    unchanged."""
+    import re
+    global _FIELD_RE
+    for field, flag in (flags or {}).items():
+        text = text.replace(f"{field} = ", f"{flag} ").replace(f"{field}:", f"{flag}:")
+    if _FIELD_RE is None:
+        _FIELD_RE = re.compile(r"\b(" + "|".join(_USER_SECTIONS) + r")\.(\w+)")
+
+    def section_key(m):
+        cls, key = m.group(1), m.group(2)
+        return f"{_USER_SECTIONS[cls]} {_USER_KEYS.get((cls, key), key)}"
+    return _FIELD_RE.sub(section_key, text)
+
+
+def road_class_name(text):
+    """A road class as written by a user, in the model's spelling: ``b`` -> ``B``,
+    ``a-b`` -> ``A-B``, ``None`` -> ``none``; anything else unchanged (the model's
+    check then names it)."""
+    from .core.params import ROAD_CLASSES
+    if not isinstance(text, str):
+        return text
+    for spelling in (text.strip().lower(), text.strip().upper()):
+        if spelling in ROAD_CLASSES:
+            return spelling
+    return text
 
 
 def _fields(cls) -> dict:
@@ -131,6 +174,8 @@ def scenario_from_dict(doc: dict, base: Scenario | None = None) -> Scenario:
                 if key not in shown:
                     raise ConfigError(f"[road] {key}: unknown key; allowed: {', '.join(shown)}")
             road_vals = {_ROAD_RENAME.get(k, k): v for k, v in doc["road"].items()}
+            if "road_class" in road_vals:
+                road_vals["road_class"] = road_class_name(road_vals["road_class"])
             road = _build(Road, "road", road_vals, None if base is None else base.road)
         else:
             road = base.road
@@ -390,7 +435,7 @@ def traffic_to_list(traffic) -> list:
         table = {"preset": name} if name is not None \
             else vehicle_to_dict(tv.vehicle, presets=False)
         if tv.speed is not None:
-            table["speed_kmh"] = tv.speed / KMH
+            table["speed_kmh"] = speed_kmh(tv.speed)
         table.update(direction=tv.direction, lane=tv.lane)
         for key in ("start", "headway"):
             if getattr(tv, key) is not None:
@@ -445,7 +490,7 @@ def load_config(path: str, base: Scenario | None = None) -> Scenario:
     try:
         return scenario_from_dict(doc, base)
     except ValueError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
+        raise ConfigError(f"{path}: {user_message(str(exc))}") from None
 
 
 def toml_value(v) -> str:
@@ -473,7 +518,7 @@ def scenario_to_dict(s: Scenario, presets: bool = True) -> dict:
     vehicle = vehicle_to_dict(s.vehicle, presets)
     road = {("class" if f.name == "road_class" else f.name): getattr(s.road, f.name)
             for f in fields(s.road) if getattr(s.road, f.name) is not None}
-    run = {"speed_kmh": s.run.speed / KMH}
+    run = {"speed_kmh": speed_kmh(s.run.speed)}
     run.update({f.name: getattr(s.run, f.name) for f in fields(s.run) if f.name != "speed"})
     doc = {"bridge": bridge, "vehicle": vehicle, "road": road, "run": run}
     if s.traffic:                    # the tables name every vehicle, the first included

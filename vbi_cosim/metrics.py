@@ -13,7 +13,7 @@ from .core.results import Result
 
 __all__ = ["EFFECTS_CORRECTED", "EFFECTS_IMPORTED", "axle_summary", "contact_force_increase",
            "deflection_maxima", "force_maxima", "impact_factors", "max_deflection",
-           "point_effects", "summary", "wheel_lift_off", "wheel_names"]
+           "point_effects", "speed_kmh", "summary", "wheel_lift_off", "wheel_names"]
 
 EFFECTS_CORRECTED = ("mode-acceleration: the exact FE static response to the contact "
                      "forces plus the modal dynamic remainder (load_effects)")
@@ -21,6 +21,14 @@ EFFECTS_IMPORTED = ("plain modal sums of the imported modes (deflections from th
                     "shapes, moments from the file's modal moments); no static "
                     "correction: the file carries no static flexibility")
 """The ``effects_method`` of summary.json for beam bridges and for imported modes."""
+
+
+def speed_kmh(speed: float) -> float:
+    """A speed [m/s] in km/h as the user wrote it: ``v * KMH`` converted back and
+    rounded to 12 significant digits, so 60 km/h reads 60.0 (not
+    60.00000000000001); any speed given with up to 12 digits comes back exactly."""
+    from .core.params import KMH
+    return float(f"{speed / KMH:.12g}")
 
 
 def max_deflection(displacement) -> float:
@@ -141,7 +149,7 @@ def summary(result: Result, static: Result, crossing=None) -> dict:
     lift = wheel_lift_off(result)
     out = {
         "method": info.get("method"),
-        "speed_kmh": info["speed"] * 3.6,
+        "speed_kmh": speed_kmh(info["speed"]),
         "road_class": info.get("road_class"),
         "seed": info.get("seed"),
         "time_step": info.get("time_step"),

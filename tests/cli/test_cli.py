@@ -55,9 +55,9 @@ def test_config_prints_a_toml_that_round_trips(tmp_path):
 BAD = [
     (["--config", "missing.toml"], "missing.toml"),
     (["--speed", "-5"], "--speed"),
-    (["--road", "Z"], "road_class"),
-    (["--modes", "500"], "modes"),
-    (["--dt", "0"], "time_step"),
+    (["--road", "Z"], "--road 'Z'"),
+    (["--modes", "500"], "--modes 500"),
+    (["--dt", "0"], "--dt 0"),
 ]
 
 
@@ -74,9 +74,9 @@ def test_bad_input_exits_2_with_one_line_and_no_output(tmp_path, args, named):
 
 @pytest.mark.parametrize("text,named", [
     ("[bridge\nspan = 1", "invalid TOML"),
-    ("[bridge]\nspan = -50.0\n", "Bridge.span"),
+    ("[bridge]\nspan = -50.0\n", "[bridge] span"),
     ("[bridge]\nspann = 50.0\n", "spann"),
-    ("[road]\nclass = 'Q'\n", "road_class"),
+    ("[road]\nclass = 'Q'\n", "[road] class = 'Q'"),
     ("[wheels]\nx = 1\n", "wheels"),
     ("[vehicle]\nmodel = 'tank'\n", "tank"),
 ])

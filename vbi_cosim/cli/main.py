@@ -21,7 +21,8 @@ OPTIONAL_COMMANDS = ("vbi_cosim.cli.study_cmd", "vbi_cosim.cli.bench_cmd")
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):                 # argparse's own exit status is 2 as well
-        self.exit(2, f"vbi-cosim: error: {message}\n")
+        # self.prog is "vbi-cosim simulate" for a subcommand's own options
+        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def _version() -> str:
@@ -67,6 +68,9 @@ def main(argv=None) -> int:
         if isinstance(exc, MemoryError):
             text = f"out of memory{': ' + text if text else ''}; reduce the problem size"
         message = text.splitlines()[0] if text else type(exc).__name__
+        if isinstance(exc, ValueError):
+            from vbi_cosim.config import user_message
+            message = user_message(message)
         print(f"vbi-cosim {args.command}: error: {message}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -8,10 +8,16 @@ from dataclasses import replace
 from vbi_cosim.core.params import CONTACTS
 
 
-def add_scenario_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--config", metavar="FILE.toml",
-                   help="scenario file; its sections override the preset's")
-    p.add_argument("--preset", default="teesta", help="preset scenario (default: teesta)")
+def add_scenario_options(p: argparse.ArgumentParser,
+                         config_help: str = "scenario file; its sections override the "
+                                            "preset's (default: none, the preset alone)"
+                         ) -> None:
+    """``--config``, ``--preset`` (its help lists the preset names) and
+    ``--vehicle``; ``config_help``: what the command reads from the file."""
+    from vbi_cosim.core.presets import PRESETS
+    p.add_argument("--config", metavar="FILE.toml", help=config_help)
+    p.add_argument("--preset", default="teesta", metavar="NAME",
+                   help=f"preset scenario: {', '.join(PRESETS)} (default: teesta)")
     add_vehicle_option(p)
 
 
@@ -48,9 +54,26 @@ def add_run_overrides(p: argparse.ArgumentParser) -> None:
                         "fly) or linear (the paper's: the tyre may pull the deck up)")
 
 
+FLAGS = {"Road.road_class": "--road", "Road.seed": "--seed", "Bridge.modes": "--modes",
+         "Run.time_step": "--dt", "Run.contact": "--contact", "Run.method": "--method"}
+"""The field each scenario flag sets: a message about it names the flag."""
+
+
 def scenario_from_args(args):
-    """The scenario of --preset/--config with the command-line overrides applied."""
-    from vbi_cosim.config import resolve_scenario
+    """The scenario of --preset/--config with the command-line overrides applied; a
+    bad value raises ValueError naming the flag (``--road 'x'``) or, for a value
+    from the file, its section and key (``config.user_message``)."""
+    from vbi_cosim.config import user_message
+    given = {field: flag for field, flag in FLAGS.items()
+             if getattr(args, flag[2:].replace("-", "_"), None) is not None}
+    try:
+        return _apply_overrides(args)
+    except ValueError as exc:
+        raise ValueError(user_message(str(exc), given)) from None
+
+
+def _apply_overrides(args):
+    from vbi_cosim.config import resolve_scenario, road_class_name
     from vbi_cosim.core.params import KMH
 
     s = with_vehicle(resolve_scenario(args.config, args.preset),
@@ -68,7 +91,7 @@ def scenario_from_args(args):
     if getattr(args, "method", None) is not None:
         run = replace(run, method=args.method)
     if getattr(args, "road", None) is not None:
-        road = replace(road, road_class=args.road)
+        road = replace(road, road_class=road_class_name(args.road))
     if getattr(args, "seed", None) is not None:
         road = replace(road, seed=args.seed)
     if getattr(args, "modes", None) is not None:

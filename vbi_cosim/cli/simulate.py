@@ -29,7 +29,9 @@ def register(sub) -> None:
     g.add_argument("--roughness-from", choices=("master", "fmu"),
                    help="evaluate the road profile in the master or in the RoadProfile FMU")
     g.add_argument("--fmu-dir", metavar="DIR",
-                   help="where the FMUs are built and cached (default: fmus/build)")
+                   help="where the FMUs are built and cached (default: the user cache, "
+                        "$VBI_COSIM_FMU_CACHE, else $XDG_CACHE_HOME/vbi-cosim/fmus, else "
+                        "~/.cache/vbi-cosim/fmus; one folder per build)")
     p.set_defaults(func=run)
 
 
@@ -76,13 +78,13 @@ def _simulate(args, scenario, options) -> int:
 def traffic_label(scenario) -> str:
     """The vehicle's preset name (or model); for several vehicles their count and,
     per vehicle, name, direction, lane and speed [km/h]."""
-    from vbi_cosim.core.params import KMH
     from vbi_cosim.core.presets import vehicle_label
+    from vbi_cosim.metrics import speed_kmh
     vehicles = scenario.vehicles
     if len(vehicles) == 1:
         return vehicle_label(scenario.vehicle)
     parts = [f"{vehicle_label(tv.vehicle)} {'+x' if tv.direction > 0 else '-x'} lane "
-             f"{tv.lane} {tv.speed / KMH:g} km/h" for tv in vehicles]
+             f"{tv.lane} {speed_kmh(tv.speed):g} km/h" for tv in vehicles]
     return f"{len(vehicles)} vehicles ({'; '.join(parts)})"
 
 
@@ -144,7 +146,7 @@ def format_summary(info: dict) -> str:
              + (f", {contact} tyre contact" if contact else ""),
              "f [Hz]: " + ", ".join(f"{f:.3f}" for f in info["frequencies_hz"][:4])
              + (" ..." if len(info["frequencies_hz"]) > 4 else ""),
-             f"{'response':<22}{'static':>10}{'dynamic':>10}{'IM':>9}"]
+             f"{modal_sum_heading(info):<22}{'static':>10}{'dynamic':>10}{'IM':>9}"]
     axles = info.get("axles") or [{"name": w} for w in info["static_axle_loads_n"]]
     rows = [("midspan", "midspan deflection")]
     rows += [(a["name"], f"under {a['name']} wheel") for a in axles]
@@ -153,6 +155,9 @@ def format_summary(info: dict) -> str:
             lines.append(f"{label:<22}{1e3 * info['static'][f'{key}_max_m']:>8.3f}mm"
                          f"{1e3 * info['dynamic'][f'{key}_max_m']:>8.3f}mm"
                          f"{100 * info['impact_factor'][key]:>8.1f}%")
+    if info.get("points") and info.get("effects_method", "").startswith("mode-acceleration"):
+        lines.append("  (plain modal sums; the load effects below add the static "
+                     "correction: at the same spot they are the more exact values)")
     lines.append(f"{'axle (m behind front)':<22}{'static':>10}{'max':>10}{'incr.':>9}")
     for a in axles:
         w = a["name"]
@@ -165,6 +170,14 @@ def format_summary(info: dict) -> str:
     lines += _lift_off_lines(info)
     points = format_points(info)
     return "\n".join(lines + ([points] if points else []))
+
+
+def modal_sum_heading(info: dict) -> str:
+    """The heading of the deflection rows: they are the plain sum of the run's
+    modes (``midspan_displacement`` and the deck under each wheel), not the
+    corrected load effects of the points table."""
+    n = len(info.get("frequencies_hz", []))
+    return f"modal sum ({n} modes)" if n else "response"
 
 
 def _lift_off_lines(info: dict) -> list:
@@ -197,7 +210,9 @@ def format_points(info: dict) -> str:
     if not points:
         reason = info.get("effects_method")
         return f"load effects: {reason}" if reason else ""
-    lines = [f"load effects ({info.get('effects_method', '')})",
+    corrected = info.get("effects_method", "").startswith("mode-acceleration")
+    lines = [f"load effects{', corrected' if corrected else ''} "
+             f"({info.get('effects_method', '')})",
              f"{'point':<12}{'x [m]':>8}  {'effect':<11}{'unit':>5}{'static min':>12}"
              f"{'static max':>12}{'dyn min':>12}{'dyn max':>12}{'IM':>9}"]
     for name, entry in points.items():

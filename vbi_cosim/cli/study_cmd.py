@@ -1,7 +1,7 @@
 """``vbi-cosim study``: the impact-factor study, report in OUT/report.md."""
 from __future__ import annotations
 
-from .options import add_vehicle_option, with_vehicle
+from .options import add_scenario_options, with_vehicle
 
 
 def register(sub) -> None:
@@ -16,11 +16,9 @@ def register(sub) -> None:
                     "paper) and write OUT/report.md, OUT/tables/*.csv, "
                     "OUT/figures/*.png and OUT/study.toml. Before a long run it prints "
                     "an estimate of the crossings, run time and memory.")
-    p.add_argument("--preset", default="teesta", help="preset scenario (default: teesta)")
-    p.add_argument("--config", metavar="FILE.toml",
-                   help="study file: scenario sections override the preset's, a [study] "
-                        "section the study settings (speeds, classes, realisations, ...)")
-    add_vehicle_option(p)
+    add_scenario_options(p, config_help="study file: scenario sections override the "
+                                        "preset's, a [study] section the study settings "
+                                        "(speeds, classes, realisations, ...)")
     p.add_argument("--realisations", type=int, metavar="N",
                    help="roughness realisations per rough scenario (default 100)")
     p.add_argument("--seed", type=int, help="base seed of the realisations (default 2021)")

@@ -198,7 +198,8 @@ class Bridge:
                    low_open=False, high_open=False)
         if not spans:                                   # one span: ``span`` alone
             if self.span is None:
-                raise ValueError("Bridge.span = None: give span or spans")
+                raise ValueError("Bridge.span: missing; give span (one span) or spans "
+                                 "(a list of span lengths [m])")
             _positive(self, "span")
         elif self.span is None:
             object.__setattr__(self, "span", float(math.fsum(spans)))
@@ -208,7 +209,7 @@ class Bridge:
             if abs(self.span - total) > 1e-9 * total:
                 raise ValueError(f"Bridge.span = {self.span!r}: must equal the sum of "
                                  f"Bridge.spans = {tuple(spans)!r}, {total:g} m (give "
-                                 "span = None with new spans)")
+                                 "spans alone: the span is their sum)")
         _within(self, LENGTH_RANGE, "span")
         # ``spans`` keeps what was given (empty for one span), so that
         # replace(girder, span=...) of a single span works as it always has
@@ -223,7 +224,7 @@ class Bridge:
             value = getattr(self, name)
             if value is None:
                 if self.modes_file is None:
-                    raise ValueError(f"Bridge.{name} = None: required for a beam bridge "
+                    raise ValueError(f"Bridge.{name}: missing; required for a beam bridge "
                                      "(without modes_file)")
                 continue
             if isinstance(value, (tuple, list)) and girder:
@@ -589,7 +590,7 @@ class PlanarVehicle:
             for name in ("pin_tractor", "pin_trailer"):
                 value = getattr(self, name)
                 if value is None:
-                    raise ValueError(f"PlanarVehicle.{name} = None: a tractor-semitrailer "
+                    raise ValueError(f"PlanarVehicle.{name}: missing; a tractor-semitrailer "
                                      "needs the pin position on both bodies")
                 _check("PlanarVehicle", name, value, low=-LENGTH_RANGE[1],
                        high=LENGTH_RANGE[1], low_open=False, high_open=False)
@@ -936,11 +937,13 @@ class Scenario:
                              "fewer modes or a larger Run.time_step")
         dofs = self.bridge.modes + sum(tv.vehicle.n_dof for tv in vehicles)
         work = steps * dofs ** 3
-        if work > MAX_DENSE_WORK:
+        # only the coupled system is dense: moving forces (vbi off) solve independent
+        # modal equations, steps x modes, guarded above
+        if self.run.vbi and work > MAX_DENSE_WORK:
             raise ValueError(f"Bridge.modes = {self.bridge.modes}: {steps:.3g} steps of a "
-                             f"dense {dofs}-DOF system cost {work:.3g} > "
+                             f"dense {dofs}-DOF coupled system cost {work:.3g} > "
                              f"{MAX_DENSE_WORK:.3g}; use fewer modes or a larger "
-                             "Run.time_step")
+                             "Run.time_step (moving forces, vbi off, are not limited so)")
         if self.run.method == "cosim" and any(isinstance(tv.vehicle, SprungMass)
                                               for tv in vehicles):
             raise ValueError("Run.method = 'cosim': the vehicle FMUs model planar vehicles "

@@ -11,7 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
-from ..config import ConfigError, read_toml, scenario_from_dict, scenario_to_toml, toml_value
+from ..config import (ConfigError, read_toml, road_class_name, scenario_from_dict,
+                      scenario_to_toml, toml_value, user_message)
 from ..core.params import ROAD_CLASSES, Scenario
 from ..core.presets import preset
 
@@ -91,6 +92,8 @@ class StudySettings:
                 raise ValueError(f"[study] speed {v!r}: must be a number > 0 km/h")
         object.__setattr__(self, "speeds_kmh", tuple(float(v) for v in self.speeds_kmh))
         object.__setattr__(self, "class_speed_kmh", float(self.class_speed_kmh))
+        object.__setattr__(self, "classes", tuple(road_class_name(c) for c in self.classes))
+        object.__setattr__(self, "speed_class", road_class_name(self.speed_class))
         for c in self.classes + (self.speed_class,):
             if c not in ROAD_CLASSES or c == "none":
                 raise ValueError(f"[study] road class {c!r}: allowed: "
@@ -145,7 +148,7 @@ def load_study_config(path: str | None, preset_name: str = "teesta"
         scenario = scenario_from_dict(doc, base)
         settings = settings_from_dict(study)
     except ValueError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
+        raise ConfigError(f"{path}: {user_message(str(exc))}") from None
     return scenario, settings
 
 
