@@ -195,7 +195,7 @@ def integrate_vbi_unilateral(crossing: Crossing, linear=None, chunks=None) -> Co
             act[j] = active
             continue
         state, active, switched = located_step(system, state, tau, t_end, end_inputs,
-                                               active, tol, MIN_SUBSTEP * dt)
+                                               active, tol, MIN_SUBSTEP * dt, trial=trial)
         events.extend(switched)
         z[j], zd[j], zdd[j] = state
         act[j] = active
@@ -241,22 +241,24 @@ def _first_pulling_step(crossing: Crossing, z, zd, tol) -> int:
     return int(pulling[0]) if pulling.size else crossing.t.size
 
 
-def _root(system: _System, state, tau, h, active, i, g0, g1, tol, h_min) -> float:
-    """Fraction theta of the substep at which wheel i's indicator crosses zero
-    (Illinois regula falsi on [0, 1]; g0 at the start, g1 at the end); 0 or 1
-    when it is within h_min [s] of the start or the end."""
+def _root(system: _System, state, tau, h, active, i, g0, g1, tol, h_min):
+    """(theta, state, inputs): the fraction theta of the substep at which wheel
+    i's indicator crosses zero (Illinois regula falsi on [0, 1]; g0 at the
+    start, g1 at the end), 0 or 1 when it is within
+    h_min [s] of the start or the end; with the substep's state and inputs at
+    theta where they were computed (else None, None)."""
     sign = 1.0 if active[i] else -1.0            # root of sign * g, negative at the end
     a, fa, b, fb = 0.0, sign * g0, 1.0, sign * g1
     if fa <= 0.0:                                # already violated at the start
-        return 0.0
+        return 0.0, None, None
     side = 0
-    theta = b
+    theta, trial, inputs = b, None, None
     for _ in range(60):
         theta = (a * fb - b * fa) / (fb - fa)
         if theta * h <= h_min:                   # at the start
-            return 0.0
+            return 0.0, None, None
         if (1.0 - theta) * h <= h_min:           # at the end
-            return 1.0
+            return 1.0, None, None
         inputs = system.inputs(tau + theta * h)
         trial = system.step(state, theta * h, inputs, active)
         f = sign * system.indicators(trial, inputs, active)[i]
@@ -273,7 +275,9 @@ def _root(system: _System, state, tau, h, active, i, g0, g1, tol, h_min) -> floa
                 fa *= 0.5
             side = -1
     # end on the switching side, so the switch is consistent
-    return min(max(theta, 0.0), 1.0)
+    if not 0.0 <= theta <= 1.0:
+        return min(max(theta, 0.0), 1.0), None, None
+    return theta, trial, inputs
 
 
 def simulate_vbi_unilateral(crossing: Crossing, chunks=None) -> Result:
@@ -298,7 +302,8 @@ def simulate_vbi_unilateral(crossing: Crossing, chunks=None) -> Result:
     return result
 
 
-def located_step(system, state, tau: float, t_end: float, end_inputs, active, tol, h_min: float):
+def located_step(system, state, tau: float, t_end: float, end_inputs, active, tol,
+                 h_min: float, trial=None):
     """One Newmark step from ``tau`` to ``t_end`` with the contact switches in it
     located and the step split there (the module docstring's scheme).
 
@@ -308,37 +313,45 @@ def located_step(system, state, tau: float, t_end: float, end_inputs, active, to
     ``subsystems.VehicleContacts``); ``state`` is (u, v, a) at ``tau``,
     ``end_inputs`` = ``system.inputs(t_end)``, ``active`` the wheels on the road,
     ``tol`` the indicator tolerance per wheel [N], ``h_min`` the shortest substep
-    [s]. Returns (state at t_end, active set there, events [(time, wheel index,
-    "lift-off" | "touchdown")]). Raises RuntimeError on chatter (more than
-    ``MAX_EVENTS_PER_STEP`` switches per wheel)."""
+    [s]; ``trial``: optionally the whole step with ``active`` already taken
+    (the state at t_end). Returns (state at t_end, active set there, events
+    [(time, wheel index, "lift-off" | "touchdown")]). Raises RuntimeError on
+    chatter (more than ``MAX_EVENTS_PER_STEP`` switches per wheel)."""
     events = []
     nw = len(active)
+    start_inputs = None                              # system.inputs(tau), once known
     for _ in range(MAX_EVENTS_PER_STEP * nw + 1):
         h = t_end - tau
         if h <= h_min:                               # switched at the end of the step
             break
-        trial = system.step(state, h, end_inputs, active)
-        bad = _violated(system.indicators(trial, end_inputs, active), active, tol)
+        if trial is None:
+            trial = system.step(state, h, end_inputs, active)
+        g1 = system.indicators(trial, end_inputs, active)
+        bad = _violated(g1, active, tol)
         if not np.any(bad):
             state = trial
             break
-        g0 = system.indicators(state, system.inputs(tau), active)
-        g1 = system.indicators(trial, end_inputs, active)
+        if start_inputs is None:
+            start_inputs = system.inputs(tau)
+        g0 = system.indicators(state, start_inputs, active)
         # earliest switching time among the violating wheels
-        best, first = None, None
+        best, first, at_best = None, None, (None, None)
         for i in np.flatnonzero(bad):
-            theta = _root(system, state, tau, h, active, i, g0[i], g1[i], tol[i],
-                          h_min)
+            theta, sub, sub_inputs = _root(system, state, tau, h, active, i, g0[i], g1[i],
+                                           tol[i], h_min)
             if best is None or theta < best:
-                best, first = theta, i
+                best, first, at_best = theta, i, (sub, sub_inputs)
         if (1.0 - best) * h <= h_min:                # at the end of the step
             t_sw, sw_inputs, state = t_end, end_inputs, trial
         elif best * h > h_min:
             t_sw = tau + best * h
-            sw_inputs = system.inputs(t_sw)
-            state = system.step(state, best * h, sw_inputs, active)
+            sub, sw_inputs = at_best
+            if sub is None:
+                sw_inputs = system.inputs(t_sw)
+                sub = system.step(state, best * h, sw_inputs, active)
+            state = sub
         else:                                        # at its start
-            t_sw, sw_inputs = tau, system.inputs(tau)
+            t_sw, sw_inputs = tau, start_inputs
         ind = system.indicators(state, sw_inputs, active)
         flip = np.where(active, ind <= tol, ind >= -tol) & bad
         flip[first] = True
@@ -346,7 +359,7 @@ def located_step(system, state, tau: float, t_end: float, end_inputs, active, to
             events.append((float(t_sw), int(i), "lift-off" if active[i] else "touchdown"))
         active = active ^ flip
         state = system.balanced(state, sw_inputs, active)
-        tau = t_sw
+        tau, start_inputs, trial = t_sw, sw_inputs, None
     else:
         raise RuntimeError(f"unilateral contact: more than {MAX_EVENTS_PER_STEP} "
                            f"switches per wheel in the step to t = {t_end:.6g} s "
