@@ -239,7 +239,7 @@ static int load_model(VbiInstance *inst, const char *dir, VbiModel **out) {
     m = (VbiModel *)calloc(1, sizeof *m);
     m->period = -1.0;
     while (ok && (line = read_line(f)) != NULL) {
-        char *save = line, *word = strtok(line, " ");
+        char *save = line, *end_of_line = line + strlen(line), *word = strtok(line, " ");
         if (!word) { free(save); continue; }
         if (strcmp(word, "vbi-native") == 0) {
             version = atoi(strtok(NULL, " "));
@@ -266,8 +266,9 @@ static int load_model(VbiInstance *inst, const char *dir, VbiModel **out) {
             int is_name = word[0] == 'n';
             char *number = strtok(NULL, " ");
             int vr = number ? atoi(number) : -1;
-            char *rest = number ? number + strlen(number) + 1 : NULL;
-            if (vr < 0 || vr >= m->nv || rest > save + strlen(save) + 1) ok = 0;
+            char *rest = number ? number + strlen(number) : NULL;
+            if (rest && rest < end_of_line) rest++;
+            if (vr < 0 || vr >= m->nv || !rest || rest > end_of_line) ok = 0;
             else if (is_name) m->vars[vr].name = dup_string(rest ? rest : "");
             else m->vars[vr].start_string = dup_string(rest ? rest : "");
         } else if (strcmp(word, "array") == 0) {
