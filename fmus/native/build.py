@@ -141,7 +141,7 @@ def _vehicle_arrays(model) -> dict:
 def half_car_vehicle(car, start: dict, name: str | None = None) -> NativeModel:
     """The native HalfCarVehicle of a ``params.HalfCar`` (``interface.VEHICLE_VARIABLES``);
     ``start``: the FMU's parameter values (``interface.scenario_parameters``)."""
-    from vbi_cosim import vehicle as vehicle_module
+    from vbi_cosim.core import vehicle as vehicle_module
     variables = interface.VEHICLE_VARIABLES
     model = vehicle_module.vehicle_model(car)
     arrays = _vehicle_arrays(model)
@@ -156,7 +156,7 @@ def planar_vehicle(vehicle, start: dict, name: str) -> NativeModel:
     """The native PlanarVehicle of a ``params.PlanarVehicle`` or ``HalfCar``
     (``interface.planar_vehicle_variables`` of its layout); ``start``: the FMU's
     parameter values (``system_plan.vehicle_parameters``)."""
-    from vbi_cosim import vehicle as vehicle_module
+    from vbi_cosim.core import vehicle as vehicle_module
     layout = interface.planar_layout(vehicle)
     variables = interface.planar_vehicle_variables(layout)
     model = vehicle_module.vehicle_model(vehicle)
@@ -174,11 +174,11 @@ def modal_bridge(bridge, start: dict, layout: dict | None = None,
     default build (``layout`` empty: two axles, a simple span) or a layout build
     (``fmus.build.bridge_layout``, optionally with ``contact_rates``); ``start``:
     its parameter values."""
-    from vbi_cosim import load_effects, modal
+    from vbi_cosim.core import load_effects, modal
     layout = layout or {}
     variables = interface.bridge_variables(layout)
     if not layout:
-        from vbi_cosim import params
+        from vbi_cosim.core import params
         bridge = params.Bridge(**{n: start.get(n, interface.variable(interface.BRIDGE, n).start)
                                   for n in ("span", "flexural_rigidity", "mass_per_length",
                                             "damping_ratio", "elements", "modes",

@@ -35,7 +35,7 @@ def scenario_models(scenario, with_road: bool = True) -> tuple:
     """The :class:`NativePart` of every FMU of the scenario's system (vehicles,
     bridge, roads), their FMU file stems distinct (one FMU per vehicle: its
     matrices are baked)."""
-    from vbi_cosim import road as road_module
+    from vbi_cosim.core import road as road_module
     from vbi_cosim.fmus import interface, system_plan
     if _legacy(scenario):
         params = interface.scenario_parameters(scenario)
@@ -48,7 +48,7 @@ def scenario_models(scenario, with_road: bool = True) -> tuple:
             parts.append(NativePart("road", build.road_profile_model(
                 road_module.road_profile(scenario.road), road), road))
         return tuple(parts)
-    from vbi_cosim.crossing import lane_profiles
+    from vbi_cosim.core.crossing import lane_profiles
     vbi = system_plan.plan(scenario, "fmu")
     profiles = lane_profiles(scenario)
     vehicles = {f"vehicle{k}" if len(scenario.vehicles) > 1 else "vehicle": tv

@@ -8,8 +8,8 @@ import shutil
 import numpy as np
 import pytest
 
-from vbi_cosim import presets
-from vbi_cosim.params import Bridge, Road, Run, Scenario, TrafficVehicle
+from vbi_cosim.core import presets
+from vbi_cosim.core.params import Bridge, Road, Run, Scenario, TrafficVehicle
 
 needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None and shutil.which("cc") is None,
                                reason="no C compiler")

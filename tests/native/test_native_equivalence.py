@@ -60,7 +60,7 @@ def test_pier_moment_of_the_continuous_girder(cases, native_fmus, monolithic):
     """The hogging moment over the first pier and the other load effects of the
     native bridge (mode-acceleration corrected) = the exact FE effects of the
     monolithic solution (``load_effects.effect_arrays``)."""
-    from vbi_cosim import load_effects, modal
+    from vbi_cosim.core import load_effects, modal
     from vbi_cosim.fmus.native import system
     s = cases["continuous-3"]
     r = system.simulate(s, native_fmus("continuous-3", "2"))

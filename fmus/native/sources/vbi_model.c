@@ -2,7 +2,7 @@
  *
  * The arithmetic follows the Python core step for step, so a native FMU equals
  * its pythonfmu twin to round-off:
- *   - Newmark: vbi_cosim newmark.LinearNewmark (displacement form, K_eff LU);
+ *   - Newmark: vbi_cosim.core newmark.LinearNewmark (displacement form, K_eff LU);
  *   - static start: newmark.LinearNewmark.static_state;
  *   - unilateral tyres: unilateral.located_step / _root on
  *     subsystems.VehicleContacts (inputs linear across the step, Illinois regula
