@@ -49,6 +49,7 @@ static int allowed(fmi2Component comp, const char *function, int states) {
     VbiInstance *inst = ((Fmi2Component *)c)->inst; (void)inst
 
 static fmi2Status fail(VbiInstance *inst, VbiStatus s) {
+    if (s == VBI_REFUSED) return fmi2Error;       /* refused, the instance unchanged */
     if (s >= VBI_ERROR) inst->state = ST_ERROR;
     return (fmi2Status)s;
 }

@@ -44,6 +44,7 @@ static int allowed(fmi3Instance instance, const char *function, int states) {
     VbiInstance *inst = ((Fmi3Component *)instance)->inst; (void)inst
 
 static fmi3Status fail(VbiInstance *inst, VbiStatus s) {
+    if (s == VBI_REFUSED) return fmi3Error;       /* refused, the instance unchanged */
     if (s >= VBI_ERROR) inst->state = ST_ERROR;
     return (fmi3Status)s;
 }

@@ -1194,20 +1194,20 @@ VbiStatus vbi_do_step(VbiInstance *inst, double t, double h) {
     int substeps, k, i;
     if (!(isfinite(h) && h > 0.0)) {
         vbi_log(inst, VBI_ERROR, "DoStep: step size %.17g s must be positive", h);
-        return VBI_ERROR;
+        return VBI_REFUSED;
     }
     scale = fabs(t) > h ? fabs(t) : h;
     if (scale < 1.0) scale = 1.0;
     if (!isfinite(t) || fabs(t - now) > 1e-9 * scale) {
         vbi_log(inst, VBI_ERROR, "DoStep: communication point %.17g s does not match the FMU "
                 "time %.17g s", t, now);
-        return VBI_ERROR;
+        return VBI_REFUSED;
     }
     for (i = 0; i < m->nv; i++)
         if (m->vars[i].kind == K_INPUT && !isfinite(values(inst)[i])) {
             vbi_log(inst, VBI_ERROR, "DoStep at t = %.17g s: input %s = %g is not finite", t,
                     m->vars[i].name, values(inst)[i]);
-            return VBI_ERROR;
+            return VBI_REFUSED;
         }
     substeps = m->role_n[R_SUBSTEPS] ? (int)value_of(inst, R_SUBSTEPS, 0) : 1;
     for (k = 1; k <= substeps; k++) {

@@ -16,8 +16,11 @@
 
 #include <stddef.h>
 
+/* VBI_REFUSED: a call refused for its arguments (a wrong communication point,
+ * a bad step size, a non-finite input), the instance unchanged and usable; the
+ * glue reports it as an error status without entering the error state. */
 typedef enum { VBI_OK = 0, VBI_WARNING = 1, VBI_DISCARD = 2, VBI_ERROR = 3,
-               VBI_FATAL = 4 } VbiStatus;
+               VBI_FATAL = 4, VBI_REFUSED = 5 } VbiStatus;
 
 typedef enum {
     ST_INSTANTIATED = 1 << 0,
