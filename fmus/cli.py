@@ -13,6 +13,8 @@ def register_build(sub) -> None:
     p.add_argument("--out", metavar="DIR",
                    help="output folder (default: a per-user cache folder, printed)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    from .native.cli import add_options
+    add_options(p, config=True)
     p.set_defaults(func=run_build)
 
 
@@ -23,6 +25,11 @@ def _failed(command: str, exc: Exception) -> int:
 
 
 def run_build(args) -> int:
+    if args.native:
+        from .native.cli import run_build as run_native_build
+        return run_native_build(args)
+    if args.config or args.fmi_version != "2":
+        raise ValueError("build-fmus: --config and --fmi-version are options of --native")
     from .build import build_folder, build_fmus, ensure_fmus, up_to_date
     fresh = args.force or up_to_date(args.out) is None
     try:
@@ -61,6 +68,8 @@ def register_ssp(sub) -> None:
                         "a Python of their own, such as the ecos command line (needs "
                         "patchelf and a shared-library build of CPython; safe on this "
                         "machine and in Python hosts of the same Python only)")
+    from .native.cli import add_options
+    add_options(p, config=False)
     p.set_defaults(func=run_ssp)
 
 
@@ -71,6 +80,9 @@ def run_ssp(args) -> int:
     if not str(args.out).endswith(".ssp"):
         raise ValueError(f"--out {args.out!r}: the archive name must end in .ssp")
     scenario = resolve_scenario(args.config, args.preset)
+    if args.native:
+        from .native.cli import run_ssp as run_native_ssp
+        return run_native_ssp(args, scenario)
     try:
         path = write_ssp(args.out, scenario, with_road=not args.no_road,
                          fmu_dir=args.fmu_dir, system_outputs=not args.no_system_outputs,

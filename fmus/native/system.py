@@ -26,7 +26,10 @@ class NativePart:
     parameters: dict
 
 
-def _legacy(scenario) -> bool:
+def is_half_car_system(scenario) -> bool:
+    """A lone half-car on the simple span: the HalfCarVehicle, ModalBridge and
+    RoadProfile system with the twins' default interfaces (else the system of
+    ``fmus.system_plan.plan``)."""
     from vbi_cosim.fmus import system_plan
     return system_plan.is_legacy(scenario) and scenario.bridge.is_simple
 
@@ -37,7 +40,7 @@ def scenario_models(scenario, with_road: bool = True) -> tuple:
     matrices are baked)."""
     from vbi_cosim.core import road as road_module
     from vbi_cosim.fmus import interface, system_plan
-    if _legacy(scenario):
+    if is_half_car_system(scenario):
         params = interface.scenario_parameters(scenario)
         parts = [NativePart("vehicle", build.half_car_vehicle(scenario.vehicle, params["vehicle"]),
                             params["vehicle"]),
@@ -87,7 +90,7 @@ def system(scenario, paths: dict):
     parts = scenario_models(scenario)
     for p in parts:
         out = out.add(p.name, str(paths[p.name]), **p.parameters)
-    if _legacy(scenario):
+    if is_half_car_system(scenario):
         connections = interface.VBI_CONNECTIONS + interface.ROAD_CONNECTIONS
     else:
         connections = system_plan.plan(scenario, "fmu").connections
@@ -105,7 +108,7 @@ def simulate(scenario, paths: dict, *, coupling: str = "iterative", tolerance: f
     from vbi_cosim.master.vbi import cosim
     h = float(step if step is not None else scenario.run.time_step)
     n = int(math.ceil(system_plan.crossing_time(scenario) / h - 1e-9))
-    vbi = None if _legacy(scenario) else system_plan.plan(scenario, "fmu")
+    vbi = None if is_half_car_system(scenario) else system_plan.plan(scenario, "fmu")
     nominal = cosim.nominal_values(scenario) if vbi is None \
         else cosim.plan_nominal_values(scenario, vbi)
     options = dict(coupling=coupling, extrapolation="constant", prefer="fmu")

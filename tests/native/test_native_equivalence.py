@@ -13,10 +13,12 @@ located-step rule, and to the twin's bound against the monolithic solver.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
-from conftest import needs_gcc, rel_error
+from native_helpers import needs_gcc, rel_error
 
 pytestmark = needs_gcc
 
@@ -72,11 +74,18 @@ def test_pier_moment_of_the_continuous_girder(cases, native_fmus, monolithic):
         assert rel_error(r[name], exact) < 1e-8, name
 
 
-@pytest.mark.parametrize("name", ROUND_OFF_CASES + ("bump-lift-off",))
+SLOW = pytest.mark.skipif(not os.environ.get("VBI_SLOW"), reason="slow: set VBI_SLOW=1")
+
+
+@pytest.mark.parametrize("name", ["half-car-AB", "bump-lift-off"] + [
+    pytest.param(n, marks=SLOW) for n in ROUND_OFF_CASES[1:]])
 def test_native_equals_the_pythonfmu_twin(cases, native_fmus, name):
     """Native FMUs and the pythonfmu twins (in this process) in the same iterated
     coupling: the same numbers to the coupling's tolerance (the partitioned
-    schemes are the same arithmetic; the iteration stops at 1e-10)."""
+    schemes are the same arithmetic; the iteration stops at 1e-10). The truck,
+    girder and meeting cases run with ``VBI_SLOW=1`` (the twins in Python are
+    the slow part; each native FMU is held to its twin open loop in
+    test_native_steps)."""
     from vbi_cosim.fmus.native import system
     from vbi_cosim.master.vbi import simulate
     s = cases[name]

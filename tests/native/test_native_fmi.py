@@ -14,7 +14,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from conftest import needs_gcc
+from native_helpers import needs_gcc
 
 pytestmark = needs_gcc
 

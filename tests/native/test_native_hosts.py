@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import needs_gcc
+from native_helpers import needs_gcc
 
 pytestmark = needs_gcc
 ROOT = Path(__file__).resolve().parents[2]

@@ -17,8 +17,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from conftest import needs_gcc
-from stepping import drive, native_slave, outputs_of, twin_slave
+from native_helpers import needs_gcc
+from native_stepping import drive, native_slave, outputs_of, twin_slave
 
 pytestmark = needs_gcc
 
