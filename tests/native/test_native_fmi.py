@@ -254,3 +254,20 @@ def test_fmpy_validate_is_clean(cases, native_fmus, version):
     for name in ("half-car-AB", "eu-5-axle", "continuous-3", "two-lane-meeting"):
         for component, path in native_fmus(name, version).items():
             assert validate_fmu(str(path)) == [], (name, component)
+
+
+def test_kernel_is_compiled_once_and_a_new_scenario_needs_no_compiler(tmp_path, monkeypatch):
+    """Once the kernel is in the cache, building a native FMU writes data only: with
+    no compiler at all it still builds; with an empty cache and no compiler the
+    error is one line saying what to install."""
+    from vbi_cosim.core import presets
+    from vbi_cosim.fmus.native import build, system
+    build.kernel_library("2")                                    # cached (compiled here once)
+    monkeypatch.setattr(build.shutil, "which", lambda name: None)
+    monkeypatch.delenv("CC", raising=False)
+    paths = system.build_fmus(presets.continuous_3(), tmp_path / "a", "2")
+    assert sorted(paths) == ["bridge", "road", "vehicle"]
+    monkeypatch.setenv("VBI_COSIM_FMU_CACHE", str(tmp_path / "empty-cache"))
+    with pytest.raises(build.CompilerMissing, match="install gcc") as error:
+        system.build_fmus(presets.continuous_3(), tmp_path / "b", "2")
+    assert "\n" not in str(error.value)
