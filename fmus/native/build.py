@@ -518,6 +518,8 @@ def fmu_entries(native: NativeModel, fmi_version: str) -> dict[str, bytes]:
     h.update(data)
     h.update(model_description(native, fmi_version, "{}").encode())
     guid = guid_of(h.hexdigest())
+    # the kernel refuses a host's GUID other than the one written with its data
+    data = data.replace(b"\nend\n", f"\ntoken {guid}\nend\n".encode())
     entries = {"modelDescription.xml": model_description(native, fmi_version, guid).encode(),
                f"resources/{DATA_FILE}": data, **sources}
     return entries

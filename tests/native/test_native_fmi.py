@@ -271,3 +271,18 @@ def test_kernel_is_compiled_once_and_a_new_scenario_needs_no_compiler(tmp_path, 
     with pytest.raises(build.CompilerMissing, match="install gcc") as error:
         system.build_fmus(presets.continuous_3(), tmp_path / "b", "2")
     assert "\n" not in str(error.value)
+
+
+def test_a_guid_of_another_build_is_refused_at_instantiation(half_car, tmp_path):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    _, paths = half_car
+    path = paths["2"]["road"]
+    md = read_model_description(str(path))
+    fmu = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}",
+                    unzipDirectory=extract(str(path), str(tmp_path / "x")),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="r")
+    log = Logged()
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        fmu.instantiate(callbacks=log.callbacks)
+    assert any(md.guid in line and "not the one of this FMU" in line for _, line in log.lines)

@@ -63,7 +63,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2Boolean loggingOn) {
     Fmi2Component *c;
     char *dir;
-    (void)fmuGUID; (void)visible;
+    (void)visible;
     if (!functions || !functions->logger) return NULL;
     if (!instanceName) instanceName = "";
     if (fmuType != fmi2CoSimulation) {
@@ -77,7 +77,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->name = (char *)malloc(strlen(instanceName) + 1);
     strcpy(c->name, instanceName);
     dir = vbi_resource_dir(fmuResourceLocation);
-    c->inst = vbi_instantiate(instanceName, dir, NULL, logger2, c, loggingOn);
+    c->inst = vbi_instantiate(instanceName, dir, fmuGUID, logger2, c, loggingOn);
     free(dir);
     if (!c->inst) {
         functions->logger(functions->componentEnvironment, instanceName, fmi2Error,

@@ -68,7 +68,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3IntermediateUpdateCallback intermediateUpdate) {
     Fmi3Component *c;
     char *dir;
-    (void)instantiationToken; (void)visible; (void)earlyReturnAllowed;
+    (void)visible; (void)earlyReturnAllowed;
     (void)requiredIntermediateVariables; (void)nRequiredIntermediateVariables;
     (void)intermediateUpdate;
     if (eventModeUsed) {
@@ -81,7 +81,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     c->env = instanceEnvironment;
     c->log = logMessage;
     dir = vbi_resource_dir(resourcePath);
-    c->inst = vbi_instantiate(instanceName, dir, NULL, logger3, c, loggingOn);
+    c->inst = vbi_instantiate(instanceName, dir, instantiationToken, logger3, c, loggingOn);
     free(dir);
     if (!c->inst) {
         if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError",

@@ -29,7 +29,7 @@
 
 struct VbiModel {
     int kind, nv;
-    char *identifier;
+    char *identifier, *token;
     VbiVariable *vars;
     int *role_vr[N_ROLES];
     int role_n[N_ROLES];
@@ -199,7 +199,7 @@ static void model_free(VbiModel *m) {
     for (i = 0; i < m->nv; i++) { free(m->vars[i].name); free(m->vars[i].start_string); }
     free(m->vars);
     for (i = 0; i < N_ROLES; i++) free(m->role_vr[i]);
-    free(m->identifier);
+    free(m->identifier); free(m->token);
     free(m->M); free(m->C); free(m->K); free(m->kc); free(m->cc); free(m->W);
     free(m->offset); free(m->half_ab); free(m->lu_M); free(m->lu_K); free(m->cdof);
     free(m->piv_M); free(m->piv_K);
@@ -247,6 +247,9 @@ static int load_model(VbiInstance *inst, const char *dir, VbiModel **out) {
             m->kind = atoi(strtok(NULL, " "));
         } else if (strcmp(word, "model") == 0) {
             m->identifier = dup_string(strtok(NULL, " "));
+        } else if (strcmp(word, "token") == 0) {
+            char *token = strtok(NULL, " ");
+            if (token && !m->token) m->token = dup_string(token);
         } else if (strcmp(word, "variables") == 0) {
             m->nv = atoi(strtok(NULL, " "));
             m->vars = (VbiVariable *)calloc((size_t)m->nv, sizeof(VbiVariable));
@@ -410,7 +413,7 @@ static double input_at(VbiInstance *inst, int role, int index, double fraction) 
 }
 
 VbiInstance *vbi_instantiate(const char *instance_name, const char *resource_dir,
-                             const char *model_identifier, VbiLogger logger, void *env,
+                             const char *token, VbiLogger logger, void *env,
                              int logging_on) {
     VbiInstance *inst = (VbiInstance *)calloc(1, sizeof *inst);
     VbiModel *m;
@@ -427,9 +430,10 @@ VbiInstance *vbi_instantiate(const char *instance_name, const char *resource_dir
     }
     if (load_model(inst, resource_dir, &inst->model) != 0) { vbi_free(inst); return NULL; }
     m = inst->model;
-    if (model_identifier && strcmp(model_identifier, m->identifier) != 0) {
-        vbi_log(inst, VBI_ERROR, "the resources hold the data of %s, not of %s",
-                m->identifier, model_identifier);
+    if (!token || !m->token || strcmp(token, m->token) != 0) {
+        vbi_log(inst, VBI_ERROR, "%s: the GUID / instantiation token given, %s, is not the one "
+                "of this FMU's resources, %s (a modelDescription.xml of another build?)",
+                m->identifier, token ? token : "(none)", m->token ? m->token : "(none)");
         vbi_free(inst);
         return NULL;
     }

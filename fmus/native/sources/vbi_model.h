@@ -82,8 +82,11 @@ typedef struct {
 /* the FMU state copy: the dyn block and its size */
 typedef struct { size_t n; double *dyn; } VbiSaved;
 
+/* NULL (logged) if the resources are missing or invalid, or if `token` (the
+ * host's fmuGUID / instantiationToken) is not the one the resources were
+ * written with */
 VbiInstance *vbi_instantiate(const char *instance_name, const char *resource_dir,
-                             const char *model_identifier, VbiLogger logger, void *env,
+                             const char *token, VbiLogger logger, void *env,
                              int logging_on);
 void vbi_free(VbiInstance *inst);
 void vbi_reset(VbiInstance *inst);
