@@ -172,3 +172,68 @@ def test_default_bridge_and_road_step_as_their_twins(tmp_path, version):
     native = drive(native_slave(rpath), params["road"], road_signals, names, h, n)
     twin = drive(twin_slave(RoadProfile), params["road"], road_signals, names, h, n)
     _compare(native, twin, names, 1e-14)
+
+
+def _bridge_pair(tmp_path, bridge, points, version="2"):
+    """(native FMU, twin slave factory, params, variables) of a layout ModalBridge."""
+    import functools
+    from vbi_cosim.fmus import interface, system_plan
+    from vbi_cosim.fmus.bridge_fmu import ModalBridge
+    from vbi_cosim.fmus.native import build
+    spec = system_plan.bridge_spec(bridge, points, False, {"beta": 0.25, "gamma": 0.5,
+                                                           "substeps": 1})
+    params = dict(spec.start)
+    path = build.write_fmu(build.modal_bridge(bridge, params, spec.layout), tmp_path, version)
+    twin = functools.partial(twin_slave, functools.partial(ModalBridge, layout=spec.layout),
+                             resources=system_plan.resources_folder(spec))
+    return path, twin, params, interface.bridge_variables(spec.layout)
+
+
+def _moving_loads(points, speed, start, gap):
+    signals = {}
+    for k in range(1, points + 1):
+        signals[f"p{k}_position"] = lambda t, k=k: start + speed * t - gap * (k - 1)
+        signals[f"p{k}_contact_force"] = lambda t, k=k: 8e4 + 2e4 * k
+    return signals
+
+
+def test_haunched_girder_with_a_fixed_end_steps_as_its_twin(tmp_path):
+    """Two spans of different sections, a segment of its own section, a fixed
+    left end (non-uniform nodes, the fixed-end moment among the effects)."""
+    from vbi_cosim.core.params import Girder, Segment
+    bridge = Girder(spans=(20.0, 25.0), flexural_rigidity=(3e10, 3.5e10),
+                    mass_per_length=8000.0, end_supports=("fixed", "pinned"),
+                    segments=(Segment(17.0, 23.0, 6e10, 9500.0),), elements=30, modes=6)
+    path, twin, params, variables = _bridge_pair(tmp_path, bridge, 2)
+    names = outputs_of(variables)
+    signals = _moving_loads(2, 25.0, -1.0, 4.0)
+    native = drive(native_slave(path), params, signals, names, 3e-3, 700)
+    other = drive(twin(), params, signals, names, 3e-3, 700)
+    _compare(native, other, names, 1e-11)
+
+
+def test_imported_modes_bridge_steps_as_its_twin(tmp_path):
+    """A bridge of a modes file (the continuous-3 beam's modes written to it):
+    the file's nodes, frequencies and damping ratios, plain modal effects."""
+    from vbi_cosim.core import load_effects, modal, modes_file, presets
+    from vbi_cosim.core.params import Girder
+    beam = presets.continuous_3_bridge()
+    basis = modal.modal_basis(beam)
+    nodes = np.linspace(0.0, beam.span, basis.elements + 1) if basis.nodes is None \
+        else basis.nodes
+    effects = load_effects.load_effects(beam, basis)
+    row = effects.modal[effects.keys.index(("midspan_2", "moment"))]
+    x = next(p.x for p in effects.points if p.name == "midspan_2")
+    csv = tmp_path / "modes.csv"
+    modes_file.write_modes(csv, nodes, basis.frequencies_hz, beam.damping_ratio,
+                           basis.nodal[0::2], basis.nodal[1::2],
+                           moments={"midspan_2": (x, row)}, comment="continuous-3 beam")
+    bridge = Girder(spans=beam.spans, mass_per_length=beam.mass_per_length, modes=beam.modes,
+                    modes_file=str(csv))
+    path, twin, params, variables = _bridge_pair(tmp_path, bridge, 3)
+    names = outputs_of(variables)
+    assert "midspan_2_moment" in names
+    signals = _moving_loads(3, 30.0, -2.0, 5.0)
+    native = drive(native_slave(path), params, signals, names, 4e-3, 600)
+    other = drive(twin(), params, signals, names, 4e-3, 600)
+    _compare(native, other, names, 1e-11)
