@@ -1,18 +1,29 @@
 """Step cost of the native FMUs against their pythonfmu twins, side by side.
 
 :func:`step_costs` drives each FMU of a lone half-car scenario (HalfCarVehicle,
-ModalBridge, RoadProfile) open loop through the master's fmpy slave: per
-communication step one SetReal of every input, one DoStep and one GetReal of
-every output, the wheels moving at the run's speed -- what one co-simulation
-step costs an FMU, host overhead included. CPU time per step [us], median of
-``repeats`` runs; both kinds of FMU in the same run, so the ratio holds on a
-loaded machine."""
+ModalBridge, RoadProfile) open loop, per communication step one SetReal of
+every input, one DoStep and one GetReal of every output, the wheels moving at
+the run's speed:
+
+- ``native``, ``twin``: through the master's fmpy slave (what one co-simulation
+  step of our master costs an FMU, the Python host's call overhead included),
+  median CPU time of ``repeats`` runs, both kinds in the same run;
+- ``native_c``: the native FMU in a C host (``bench_host.c``, compiled with the
+  kernel's compiler and cached beside it): the FMU's own cost;
+- ``twin_own``: the twin's cost less the Python host's overhead per step, as the
+  native FMU shows it (``native - native_c``); ``ratio`` = twin_own / native_c.
+
+CPU microseconds per step."""
 from __future__ import annotations
 
 import dataclasses
+import os
 import statistics
+import subprocess
 import tempfile
 import time
+import zipfile
+from pathlib import Path
 
 
 def _cost(path, parameters, signals, outputs, steps, h, repeats) -> float:
@@ -44,9 +55,34 @@ def _cost(path, parameters, signals, outputs, steps, h, repeats) -> float:
     return statistics.median(runs)
 
 
+def c_host() -> Path:
+    """The compiled ``bench_host.c`` (cached beside the kernel)."""
+    from . import build
+    library = build.kernel_library("2")
+    exe = library.parent / "bench_host"
+    if not exe.is_file():
+        source = Path(__file__).with_name("bench_host.c")
+        tmp = exe.with_name(f".bench_host-{os.getpid()}")
+        subprocess.run([build.compiler(), "-std=c99", "-O2", f"-I{build.fmi_headers()}",
+                        str(source), "-o", str(tmp), "-ldl", "-lm"], check=True,
+                       capture_output=True)
+        os.replace(tmp, exe)
+    return exe
+
+
+def _c_cost(fmu, steps: int, h: float, work: Path) -> float:
+    folder = work / Path(fmu).stem
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder)
+    done = subprocess.run([str(c_host()), str(folder), str(steps), repr(h)], check=True,
+                          capture_output=True, text=True)
+    return float(done.stdout.split()[0])
+
+
 def step_costs(scenario=None, steps: int = 2000, repeats: int = 3, fmu_dir=None) -> dict:
-    """{model: (native us/step, pythonfmu us/step, ratio)} for the FMUs of a lone
-    half-car on the simple span (default: Teesta on a class A-B road)."""
+    """{model: {"native", "twin", "native_c", "twin_own", "ratio"}} (module
+    docstring) for the FMUs of a lone half-car on the simple span (default:
+    Teesta on a class A-B road)."""
     from vbi_cosim.core import presets
     from vbi_cosim.fmus import interface
     from vbi_cosim.fmus.build import ensure_fmus
@@ -83,11 +119,16 @@ def step_costs(scenario=None, steps: int = 2000, repeats: int = 3, fmu_dir=None)
                            steps, h, repeats)
             twin = _cost(twins[model], params[component], signals[model], outputs, steps, h,
                          repeats)
-            out[model] = (native, twin, twin / native)
+            native_c = _c_cost(natives[component], 50 * steps, h, Path(tmp))
+            twin_own = twin - (native - native_c)
+            out[model] = {"native": native, "twin": twin, "native_c": native_c,
+                          "twin_own": twin_own, "ratio": twin_own / native_c}
     return out
 
 
 if __name__ == "__main__":
-    for model, (native, twin, ratio) in step_costs().items():
-        print(f"{model:16s} native {native:8.1f} us/step   pythonfmu {twin:8.1f} us/step   "
-              f"ratio {ratio:6.1f}")
+    print("us/step (CPU)    native via fmpy  pythonfmu via fmpy  native in C  pythonfmu own"
+          "  own ratio")
+    for model, c in step_costs().items():
+        print(f"{model:16s} {c['native']:15.2f} {c['twin']:19.2f} {c['native_c']:12.3f} "
+              f"{c['twin_own']:14.2f} {c['ratio']:10.0f}")

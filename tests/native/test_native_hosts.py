@@ -145,3 +145,16 @@ def test_valgrind_instantiate_step_free_of_every_fmu(native_fmus, tmp_path):
             assert "ERROR SUMMARY: 0 errors" in done.stderr
             assert "definitely lost" not in done.stderr or \
                 "definitely lost: 0 bytes" in done.stderr
+
+
+def test_bench_c_host_measures_each_native_fmu(native_fmus, tmp_path):
+    """The bench's C host (fmus/native/bench_host.c) runs every native FMU of the
+    half-car system and reports a step cost (the whole side-by-side table:
+    ``python -m vbi_cosim.fmus.native.bench``)."""
+    from vbi_cosim.fmus.native import bench
+    for component, fmu in native_fmus("half-car-AB", "2").items():
+        folder = _extract(fmu, tmp_path / component)
+        done = subprocess.run([str(bench.c_host()), str(folder), "2000", "0.001"],
+                              capture_output=True, text=True, check=True)
+        cost = float(done.stdout.split()[0])
+        assert 0.0 < cost < 100.0, (component, done.stdout)
