@@ -286,3 +286,23 @@ def test_a_guid_of_another_build_is_refused_at_instantiation(half_car, tmp_path)
     with pytest.raises(Exception, match="Failed to instantiate"):
         fmu.instantiate(callbacks=log.callbacks)
     assert any(md.guid in line and "not the one of this FMU" in line for _, line in log.lines)
+
+
+@pytest.mark.parametrize("damage", ["truncated", "empty", "garbage"])
+def test_damaged_model_data_fails_instantiation_with_a_message(half_car, tmp_path, damage):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    _, paths = half_car
+    path = paths["2"]["vehicle"]
+    md = read_model_description(str(path))
+    unzip = extract(str(path), str(tmp_path / "x"))
+    data = tmp_path / "x" / "resources" / "vbi_native.dat"
+    text = data.read_bytes()
+    data.write_bytes({"truncated": text[: len(text) // 2], "empty": b"",
+                      "garbage": b"var 0 1\narray M -3\nvariables\nname\n" + text[:200]}[damage])
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="d")
+    log = Logged()
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        fmu.instantiate(callbacks=log.callbacks)
+    assert any("not valid vbi-native data" in line for _, line in log.lines), log.lines

@@ -14,6 +14,7 @@
  * is kept); axle positions x0 + s (t - t0). */
 #include "vbi_model.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -68,7 +69,7 @@ static char *dup_string(const char *s) {
 
 char *vbi_resource_dir(const char *location) {
     const char *path = location;
-    size_t n;
+    size_t n, i, j = 0;
     char *out;
     if (!location) return NULL;
     if (strncmp(path, "file://", 7) == 0) {
@@ -77,23 +78,23 @@ char *vbi_resource_dir(const char *location) {
     } else if (strncmp(path, "file:/", 6) == 0) {
         path += 5;
     }
+    /* file:///C:/... -> C:/... (a drive letter after the URI's slash) */
+    if (path != location && path[0] == '/' && path[1] && path[2] == ':') path++;
     n = strlen(path);
-    out = (char *)malloc(3 * n + 2);
+    out = (char *)malloc(n + 2);
     if (!out) return NULL;
-    {   /* percent-decoding of a URI path */
-        size_t i, j = 0;
-        for (i = 0; i < n; i++) {
-            if (path != location && path[i] == '%' && i + 2 < n + 0 + 1 && path[i + 1] && path[i + 2]) {
-                char hex[3] = {path[i + 1], path[i + 2], 0};
-                out[j++] = (char)strtol(hex, NULL, 16);
-                i += 2;
-            } else {
-                out[j++] = path[i];
-            }
+    for (i = 0; i < n; i++) {              /* percent-decoding of a URI's path */
+        if (path != location && path[i] == '%' && i + 2 < n + 1 && isxdigit((unsigned char)path[i + 1])
+            && isxdigit((unsigned char)path[i + 2])) {
+            char hex[3] = {path[i + 1], path[i + 2], 0};
+            out[j++] = (char)strtol(hex, NULL, 16);
+            i += 2;
+        } else {
+            out[j++] = path[i];
         }
-        if (j == 0 || out[j - 1] != '/') out[j++] = '/';
-        out[j] = 0;
     }
+    if (j == 0 || (out[j - 1] != '/' && out[j - 1] != '\\')) out[j++] = '/';
+    out[j] = 0;
     return out;
 }
 
@@ -102,6 +103,18 @@ static double bits_to_double(const char *token) {
     double d;
     memcpy(&d, &bits, sizeof d);
     return d;
+}
+
+/* the next space-separated token as an integer; -1 when there is none */
+static int next_int(void) {
+    char *token = strtok(NULL, " ");
+    return token ? atoi(token) : -1;
+}
+
+static double next_bits(int *ok) {
+    char *token = strtok(NULL, " ");
+    if (!token) { *ok = 0; return 0.0; }
+    return bits_to_double(token);
 }
 
 static char *read_line(FILE *f) {
@@ -242,28 +255,34 @@ static int load_model(VbiInstance *inst, const char *dir, VbiModel **out) {
         char *save = line, *end_of_line = line + strlen(line), *word = strtok(line, " ");
         if (!word) { free(save); continue; }
         if (strcmp(word, "vbi-native") == 0) {
-            version = atoi(strtok(NULL, " "));
+            version = next_int();
         } else if (strcmp(word, "kind") == 0) {
-            m->kind = atoi(strtok(NULL, " "));
+            m->kind = next_int();
         } else if (strcmp(word, "model") == 0) {
-            m->identifier = dup_string(strtok(NULL, " "));
+            char *identifier = strtok(NULL, " ");
+            if (identifier && !m->identifier) m->identifier = dup_string(identifier);
         } else if (strcmp(word, "token") == 0) {
             char *token = strtok(NULL, " ");
             if (token && !m->token) m->token = dup_string(token);
         } else if (strcmp(word, "variables") == 0) {
-            m->nv = atoi(strtok(NULL, " "));
-            m->vars = (VbiVariable *)calloc((size_t)m->nv, sizeof(VbiVariable));
+            if (m->vars) { ok = 0; }
+            else {
+                m->nv = next_int();
+                if (m->nv > 0) m->vars = (VbiVariable *)calloc((size_t)m->nv, sizeof(VbiVariable));
+                if (!m->vars) { ok = 0; m->nv = 0; }
+            }
         } else if (strcmp(word, "var") == 0) {
-            int vr = atoi(strtok(NULL, " "));
+            int vr = next_int();
             if (vr < 0 || vr >= m->nv) { ok = 0; }
             else {
                 VbiVariable *v = &m->vars[vr];
-                v->type = atoi(strtok(NULL, " "));
-                v->kind = atoi(strtok(NULL, " "));
-                v->role = atoi(strtok(NULL, " "));
-                v->index = atoi(strtok(NULL, " "));
-                v->start_real = bits_to_double(strtok(NULL, " "));
-                if (v->role < 0 || v->role >= N_ROLES || v->index < 0) ok = 0;
+                v->type = next_int();
+                v->kind = next_int();
+                v->role = next_int();
+                v->index = next_int();
+                v->start_real = next_bits(&ok);
+                if (v->role < 0 || v->role >= N_ROLES || v->index < 0 || v->type < 0
+                    || v->type > T_STRING || v->kind < 0 || v->kind > K_OUTPUT) ok = 0;
             }
         } else if (strcmp(word, "name") == 0 || strcmp(word, "string") == 0) {
             int is_name = word[0] == 'n';
@@ -272,12 +291,14 @@ static int load_model(VbiInstance *inst, const char *dir, VbiModel **out) {
             char *rest = number ? number + strlen(number) : NULL;
             if (rest && rest < end_of_line) rest++;
             if (vr < 0 || vr >= m->nv || !rest || rest > end_of_line) ok = 0;
-            else if (is_name) m->vars[vr].name = dup_string(rest ? rest : "");
-            else m->vars[vr].start_string = dup_string(rest ? rest : "");
+            else if (is_name) { free(m->vars[vr].name); m->vars[vr].name = dup_string(rest); }
+            else { free(m->vars[vr].start_string); m->vars[vr].start_string = dup_string(rest); }
         } else if (strcmp(word, "array") == 0) {
             char *key = strtok(NULL, " ");
-            int count = atoi(strtok(NULL, " ")), i;
-            double *values = (double *)calloc((size_t)(count > 0 ? count : 1), sizeof(double));
+            int count = next_int(), i;
+            double *values = key && count >= 0
+                ? (double *)calloc((size_t)(count > 0 ? count : 1), sizeof(double)) : NULL;
+            if (!values) { ok = 0; free(save); continue; }
             ArraySlot slots[] = {
                 {"M", &m->M, &n_M}, {"C", &m->C, &n_C}, {"K", &m->K, &n_K},
                 {"kc", &m->kc, &n_kc}, {"cc", &m->cc, &n_cc}, {"W", &m->W, &n_W},
@@ -290,11 +311,7 @@ static int load_model(VbiInstance *inst, const char *dir, VbiModel **out) {
                 {"own_sign", &m->own_sign, &n_sign}, {"xs", &m->xs, &n_xs},
                 {"samples", &m->samples, &n_samples}, {"scalars", &scalars, &n_scalars},
                 {NULL, NULL, &n_dummy}};
-            for (i = 0; i < count; i++) {
-                char *token = strtok(NULL, " ");
-                if (!token) { ok = 0; break; }
-                values[i] = bits_to_double(token);
-            }
+            for (i = 0; i < count && ok; i++) values[i] = next_bits(&ok);
             for (i = 0; slots[i].key; i++)
                 if (strcmp(slots[i].key, key) == 0) break;
             if (!slots[i].key || *slots[i].target) { free(values); ok = 0; }
