@@ -56,7 +56,7 @@ _KINDS = {"parameter": 0, "input": 1, "output": 2}
  R_IN_DECK, R_IN_ROAD, R_IN_DECK_RATE, R_IN_DECK_SLOPE, R_IN_ROAD_SLOPE,
  R_OUT_POSITION, R_OUT_FORCE, R_OUT_CONTACT, R_OUT_DOF, R_OUT_BODY_ACC,
  R_IN_POSITION, R_IN_FORCE, R_OUT_DEFLECTION, R_OUT_EFFECT, R_OUT_MIDSPAN,
- R_OUT_DECK_RATE, R_OUT_DECK_SLOPE, R_OUT_ELEVATION, R_OUT_SLOPE) = range(27)
+ R_OUT_DECK_RATE, R_OUT_DECK_SLOPE, R_OUT_ELEVATION, R_OUT_SLOPE, R_DAMPING_RATIO) = range(28)
 _RUN_ROLES = {"speed": R_SPEED, "direction": R_DIRECTION, "initial_front_axle_position": R_X0,
               "beta": R_BETA, "gamma": R_GAMMA, "substeps": R_SUBSTEPS,
               "unilateral_contact": R_UNILATERAL}
@@ -208,10 +208,15 @@ def modal_bridge(bridge, start: dict, layout: dict | None = None,
     else:
         effect_index, points = {}, 2
     wheel = {"front": 0, "rear": 1}
+    # a beam's one damping ratio for every mode takes effect (the modes do not
+    # depend on it); an imported basis has the file's ratios and no such parameter
+    uniform_damping = np.ndim(basis.damping_ratio) == 0
     for v in variables:
         n = v.name
         if v.kind == "parameter":
-            roles[n] = (_RUN_ROLES.get(n, R_BAKED), 0)
+            role = R_DAMPING_RATIO if n == "damping_ratio" and uniform_damping \
+                else _RUN_ROLES.get(n, R_BAKED)
+            roles[n] = (role, 0)
         elif n in effect_index:
             roles[n] = (R_OUT_EFFECT, effect_index[n])
         elif n == "midspan_deflection":

@@ -237,3 +237,30 @@ def test_imported_modes_bridge_steps_as_its_twin(tmp_path):
     native = drive(native_slave(path), params, signals, names, 4e-3, 600)
     other = drive(twin(), params, signals, names, 4e-3, 600)
     _compare(native, other, names, 1e-11)
+
+
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_a_damping_ratio_set_by_the_host_takes_effect_as_in_the_twin(tmp_path, version):
+    """The bridge's modal damping ratio (one for every mode of a beam) is not
+    baked: a host's value acts as in the twin; a value out of [0, 1) fails
+    initialisation naming it."""
+    from vbi_cosim.core import presets
+    from vbi_cosim.fmus import interface
+    from vbi_cosim.fmus.bridge_fmu import ModalBridge
+    from vbi_cosim.fmus.native import build
+    from vbi_cosim.master.errors import CosimError
+    s = presets.teesta()
+    params = interface.scenario_parameters(s)["bridge"]
+    path = build.write_fmu(build.modal_bridge(s.bridge, params), tmp_path, version)
+    signals = {"front_axle_position": lambda t: 5.0 + 25.0 * t,
+               "rear_axle_position": lambda t: 0.7 + 25.0 * t,
+               "front_contact_force": lambda t: 5.3e4, "rear_contact_force": lambda t: 1.29e5}
+    names = outputs_of(interface.BRIDGE_VARIABLES)
+    damped = dict(params, damping_ratio=0.2)
+    native = drive(native_slave(path), damped, signals, names, 2e-3, 500)
+    twin = drive(twin_slave(ModalBridge), damped, signals, names, 2e-3, 500)
+    _compare(native, twin, names, 1e-11)
+    default = drive(native_slave(path), params, signals, names, 2e-3, 500)
+    assert np.max(np.abs(default - native)) > 1e-2 * np.max(np.abs(native[:, 2]))
+    with pytest.raises(CosimError, match="damping_ratio = 1"):
+        drive(native_slave(path), dict(params, damping_ratio=1.0), signals, names, 2e-3, 5)

@@ -26,7 +26,7 @@
 #define EVENT_TOLERANCE 1e-9
 #define MAX_EVENTS_PER_STEP 8
 #define MIN_SUBSTEP 1e-6
-#define N_ROLES (R_OUT_SLOPE + 1)
+#define N_ROLES (R_DAMPING_RATIO + 1)
 
 struct VbiModel {
     int kind, nv;
@@ -555,6 +555,10 @@ static int check_parameters(VbiInstance *inst, int verbose) {
     if (m->role_n[R_GAMMA] && check_range(inst, verbose, role_name(inst, R_GAMMA),
                                           value_of(inst, R_GAMMA, 0), 0.5, 1.0,
                                           "Run.gamma must be in [0.5, 1]")) return -1;
+    if (m->role_n[R_DAMPING_RATIO] && check_range(inst, verbose, role_name(inst, R_DAMPING_RATIO),
+                                                  value_of(inst, R_DAMPING_RATIO, 0), 0.0, nextafter(1.0, 0.0),
+                                                  "Bridge.damping_ratio must be in [0, 1)"))
+        return -1;
     if (m->role_n[R_SUBSTEPS] && check_range(inst, verbose, role_name(inst, R_SUBSTEPS),
                                              value_of(inst, R_SUBSTEPS, 0), 1, 2147483647.0,
                                              "must be >= 1")) return -1;
@@ -1005,8 +1009,10 @@ static void bridge_substep(VbiInstance *inst, double fraction, double dt) {
     double *x = xstate(inst), *p = inst->work;
     Coefficients co = coefficients(dt, beta_of(inst), gamma_of(inst));
     bridge_load(inst, fraction, p);
+    int settable = m->role_n[R_DAMPING_RATIO] > 0;
+    double zeta = value_of(inst, R_DAMPING_RATIO, 0);
     for (n = 0; n < N; n++) {
-        double w = m->omega[n], c = 2.0 * m->zeta[n] * w, k = w * w;
+        double w = m->omega[n], c = 2.0 * (settable ? zeta : m->zeta[n]) * w, k = w * w;
         double u = x[n], v = x[N + n], a = x[2 * N + n];
         double keff = k + co.a0 * 1.0 + co.a1 * c;
         double rhs = p[n] + (1.0 * (co.a0 * u + co.a2 * v + co.a3 * a)

@@ -44,7 +44,8 @@ enum {
     R_OUT_POSITION, R_OUT_FORCE, R_OUT_CONTACT, R_OUT_DOF, R_OUT_BODY_ACC,
     R_IN_POSITION, R_IN_FORCE,
     R_OUT_DEFLECTION, R_OUT_EFFECT, R_OUT_MIDSPAN, R_OUT_DECK_RATE, R_OUT_DECK_SLOPE,
-    R_OUT_ELEVATION, R_OUT_SLOPE
+    R_OUT_ELEVATION, R_OUT_SLOPE,
+    R_DAMPING_RATIO       /* bridge: one modal damping ratio for every mode */
 };
 
 typedef struct {
