@@ -48,6 +48,8 @@ def scenario_models(scenario, with_road: bool = True) -> tuple:
                             params["bridge"])]
         if with_road:
             road = dict(params["road"])
+            if road.get("profile"):          # as the master sets it: an absolute path
+                road["profile"] = str(Path(road["profile"]).resolve())
             parts.append(NativePart("road", build.road_profile_model(
                 road_module.road_profile(scenario.road), road), road))
         return tuple(parts)
