@@ -1,6 +1,6 @@
 /* Instantiate / initialise / step / free a native FMI 2.0 FMU from C, several
  * instances at once, with every input driven by a signal chosen from its name
- * (positions move at 20 m/s, forces 1e5 N, everything else a 5 cm sine, so that
+ * (positions move at 40 m/s from -1 m, forces 1e5 N, everything else a 5 cm sine, so that
  * wheels of a unilateral vehicle lift off). For valgrind and for the check that
  * no libpython is mapped: prints "libpython mapped: no|yes" last.
  *     fmu_loop <extracted FMU folder> <instances> <steps> */
@@ -103,7 +103,7 @@ int main(int argc, char **argv) {
                 unsigned int j;
                 fmi2FMUstate s = NULL;
                 for (j = 0; j < real_in; j++)
-                    u[j] = kind[j] == 1 ? -5.0 + 20.0 * (t + h) - 1.3 * j
+                    u[j] = kind[j] == 1 ? -1.0 + 40.0 * (t + h) - 1.3 * j
                          : kind[j] == 2 ? 1e5 : 0.05 * sin(30.0 * (t + h) + j + i);
                 if (k == 0) {
                     if (set(comp[i], in, real_in, u) || exit_(comp[i])) { failed = 1; break; }

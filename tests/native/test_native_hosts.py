@@ -83,8 +83,9 @@ def test_c_host_example_maps_no_libpython_and_equals_fmpy_and_the_core(car, tmp_
     assert np.max(np.abs(forces - c_rows[:, 3:5])) < 1e-9 * np.max(np.abs(forces))
 
 
-def _loop(tmp_path):
-    return _compile(Path(__file__).with_name("fmu_loop.c"), tmp_path / "fmu_loop")
+def _loop(tmp_path, version="2"):
+    name = "fmu_loop.c" if version == "2" else "fmu_loop3.c"
+    return _compile(Path(__file__).with_name(name), tmp_path / f"fmu_loop{version}")
 
 
 def test_c_host_runs_every_fmu_of_a_truck_system_without_python(native_fmus, tmp_path):
@@ -131,12 +132,13 @@ def test_fmu_compiled_from_its_sources_alone_runs_as_the_built_one(car, tmp_path
 
 
 @slow
-def test_valgrind_instantiate_step_free_of_every_fmu(native_fmus, tmp_path):
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_valgrind_instantiate_step_free_of_every_fmu(native_fmus, tmp_path, version):
     if shutil.which("valgrind") is None:
         pytest.skip("no valgrind")
-    loop = _loop(tmp_path)
+    loop = _loop(tmp_path, version)
     for case in ("eu-5-axle", "bump-lift-off", "continuous-3"):
-        for component, fmu in native_fmus(case, "2").items():
+        for component, fmu in native_fmus(case, version).items():
             folder = _extract(fmu, tmp_path / f"{case}-{component}")
             done = subprocess.run(["valgrind", "--leak-check=full", "--error-exitcode=9",
                                    str(loop), str(folder), "2", "150"], capture_output=True,
