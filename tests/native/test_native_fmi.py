@@ -306,3 +306,18 @@ def test_damaged_model_data_fails_instantiation_with_a_message(half_car, tmp_pat
     with pytest.raises(Exception, match="Failed to instantiate"):
         fmu.instantiate(callbacks=log.callbacks)
     assert any("not valid vbi-native data" in line for _, line in log.lines), log.lines
+
+
+def test_a_native_build_is_reproducible_and_its_guid_follows_its_content(tmp_path):
+    from fmpy import read_model_description
+    from vbi_cosim.core import presets
+    from vbi_cosim.fmus.native import system
+    s = presets.continuous_3()
+    a = system.build_fmus(s, tmp_path / "a", "2")
+    b = system.build_fmus(s, tmp_path / "b", "2")
+    assert all(a[k].read_bytes() == b[k].read_bytes() for k in a)
+    faster = dataclasses.replace(s, run=dataclasses.replace(s.run, speed=s.run.speed * 1.1))
+    c = system.build_fmus(faster, tmp_path / "c", "2")
+    guid = {k: read_model_description(str(p)).guid for k, p in a.items()}
+    assert read_model_description(str(c["vehicle"])).guid != guid["vehicle"]   # speed start
+    assert read_model_description(str(c["bridge"])).guid == guid["bridge"]
