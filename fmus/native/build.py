@@ -480,11 +480,14 @@ def compiler() -> str:
 def kernel_library(fmi_version: str) -> Path:
     """The kernel's shared library for FMI ``fmi_version`` ("2" or "3"), compiled
     from ``sources/`` at its first use and cached under ``fmus.build.cache_root()``
-    by the sources' digest; every native FMU of that version carries a copy."""
+    by the sources' digest and the platform (a cache shared between machines
+    keeps one per platform); every native FMU of that version carries a copy."""
     from ..build import cache_root
     if fmi_version not in PLATFORM:
         raise ValueError(f"fmi_version {fmi_version!r}: expected '2' or '3'")
-    folder = cache_root() / "native-kernel" / sources_digest()[:16]
+    import platform
+    key = hashlib.sha256(f"{sources_digest()}\0{sys.platform}\0{platform.machine()}".encode())
+    folder = cache_root() / "native-kernel" / key.hexdigest()[:16]   # one per platform too
     library = folder / f"fmi{fmi_version}.so"
     if library.is_file():
         return library
