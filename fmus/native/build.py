@@ -486,6 +486,10 @@ def kernel_library(fmi_version: str) -> Path:
     if fmi_version not in PLATFORM:
         raise ValueError(f"fmi_version {fmi_version!r}: expected '2' or '3'")
     import platform
+    if not (sys.platform.startswith("linux") and platform.machine() in ("x86_64", "AMD64")):
+        raise RuntimeError("native FMUs are built with their binary on Linux x86-64 only; on "
+                           f"{sys.platform} {platform.machine()} compile a built FMU's sources/ "
+                           "(fmpy.build.build_platform_binary)")
     key = hashlib.sha256(f"{sources_digest()}\0{sys.platform}\0{platform.machine()}".encode())
     folder = cache_root() / "native-kernel" / key.hexdigest()[:16]   # one per platform too
     library = folder / f"fmi{fmi_version}.so"
