@@ -3,9 +3,9 @@ system of all DOFs) through our master's iterated coupling, and the pythonfmu
 twins (the same partitioned scheme in Python) in the same coupling.
 
 Iterated to 1e-10 at the same step, the partitioned scheme is the monolithic
-one; the native FMUs must give it to 1e-9 (measured 1e-11 .. 1e-10; the
-continuous girder's body acceleration 7e-9, as the twins'), FMI 2.0 and 3.0
-alike. The unilateral bump is not round-off: the vehicle FMU locates the
+one; the native FMUs must give it to 1e-9 (measured 3e-11 .. 1.4e-10, exactly
+the twins' errors; the continuous girder's body acceleration 7e-9, as the
+twins'), FMI 2.0 and 3.0 alike. The unilateral bump is not round-off: the vehicle FMU locates the
 switches on its inputs interpolated across the step while the monolithic solver
 splits its step with the exact road (O(h^2), measured 2.5e-5 at 1 ms for the
 twin), so there the native FMUs are held to the twin, which runs the same
@@ -81,8 +81,9 @@ SLOW = pytest.mark.skipif(not os.environ.get("VBI_SLOW"), reason="slow: set VBI_
     pytest.param(n, marks=SLOW) for n in ROUND_OFF_CASES[1:]])
 def test_native_equals_the_pythonfmu_twin(cases, native_fmus, name):
     """Native FMUs and the pythonfmu twins (in this process) in the same iterated
-    coupling: the same numbers to the coupling's tolerance (the partitioned
-    schemes are the same arithmetic; the iteration stops at 1e-10). The truck,
+    coupling: the same arithmetic, so the iterations take the same path and the
+    results agree to round-off (measured 3e-13 .. 2e-12; the unilateral bump
+    8e-11, its switches located to the event tolerance). The truck,
     girder and meeting cases run with ``VBI_SLOW=1`` (the twins in Python are
     the slow part; each native FMU is held to its twin open loop in
     test_native_steps)."""
@@ -95,7 +96,7 @@ def test_native_equals_the_pythonfmu_twin(cases, native_fmus, name):
     assert len(names) >= 14
     errors = {k: rel_error(native[k], twin[k]) for k in names}
     worst = max(errors.items(), key=lambda kv: kv[1])
-    assert worst[1] < 1e-9, worst
+    assert worst[1] < (1e-9 if name == "bump-lift-off" else 1e-10), worst
     if name == "bump-lift-off":
         assert native.info["lift_offs"] == twin.info["lift_offs"] == 2
 
