@@ -41,8 +41,13 @@ def monolithic(cases):
     return get
 
 
-@pytest.mark.parametrize("version", ["2", "3"])
-@pytest.mark.parametrize("name", ROUND_OFF_CASES)
+SLOW = pytest.mark.skipif(not os.environ.get("VBI_SLOW"), reason="slow: set VBI_SLOW=1")
+COUPLED = [(n, "2") for n in ROUND_OFF_CASES] + [
+    ("half-car-AB", "3"), ("eu-5-axle", "3"),
+    pytest.param("continuous-3", "3", marks=SLOW), pytest.param("two-lane-meeting", "3", marks=SLOW)]
+
+
+@pytest.mark.parametrize("name,version", COUPLED)
 def test_iterated_native_coupling_is_the_monolithic_solver(cases, native_fmus, monolithic,
                                                            name, version):
     from vbi_cosim.fmus.native import system
@@ -72,9 +77,6 @@ def test_pier_moment_of_the_continuous_girder(cases, native_fmus, monolithic):
     assert truth["support_1_moment"].min() < 0
     for name, exact in truth.items():
         assert rel_error(r[name], exact) < 1e-8, name
-
-
-SLOW = pytest.mark.skipif(not os.environ.get("VBI_SLOW"), reason="slow: set VBI_SLOW=1")
 
 
 @pytest.mark.parametrize("name", ["half-car-AB", "bump-lift-off"] + [

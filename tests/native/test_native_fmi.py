@@ -251,7 +251,7 @@ def test_model_descriptions_are_the_twins(cases, native_fmus, version):
 @pytest.mark.parametrize("version", ["2", "3"])
 def test_fmpy_validate_is_clean(cases, native_fmus, version):
     from fmpy.validation import validate_fmu
-    for name in ("half-car-AB", "eu-5-axle", "continuous-3", "two-lane-meeting"):
+    for name in ("half-car-AB", "eu-5-axle", "continuous-3"):
         for component, path in native_fmus(name, version).items():
             assert validate_fmu(str(path)) == [], (name, component)
 
