@@ -103,15 +103,10 @@ class ModalBridge(Fmi2Slave):
                 raise ValueError(f"ModalBridge: start value of {name!r}, not a parameter "
                                  "or input of this build")
             self._values[name] = value
-        if self._layout:
-            n = self._layout["contact_points"]
-            self._position_names = tuple(interface.contact_point_inputs(k)[0]
-                                         for k in range(1, n + 1))
-            self._force_names = tuple(interface.contact_point_inputs(k)[1]
-                                      for k in range(1, n + 1))
-        else:
-            self._position_names = ("front_axle_position", "rear_axle_position")
-            self._force_names = ("front_contact_force", "rear_contact_force")
+        names = [interface.contact_point_names(self._layout, k) for k in
+                 range(1, interface.bridge_contact_points(self._layout) + 1)]
+        self._position_names = tuple(position for position, _, _ in names)
+        self._force_names = tuple(force for _, force, _ in names)
 
     # ---- hooks: delegate to vbi_cosim
     def _make_core(self):

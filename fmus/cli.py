@@ -36,26 +36,26 @@ def run_build(args) -> int:
 
 
 def register_ssp(sub) -> None:
+    from vbi_cosim.cli.options import add_scenario_options
     p = sub.add_parser("export-ssp", help="write an SSP 1.0 archive of the VBI system",
                        description="Write an SSP 1.0 archive: the scenario's FMUs (a "
-                                   "vehicle FMU per vehicle, the bridge, a road per lane; "
-                                   "a lone half-car: HalfCarVehicle, ModalBridge, "
-                                   "RoadProfile), their connections, the scenario's "
-                                   "parameter values and a default experiment (crossing "
-                                   "time, fixed step).")
-    p.add_argument("--config", metavar="FILE.toml",
-                   help="scenario file; its sections override the preset's")
-    p.add_argument("--preset", default="teesta", help="preset scenario (default: teesta)")
+                                   "vehicle FMU per vehicle, the bridge, a road per lane), "
+                                   "their connections, the scenario's parameter values and "
+                                   "a default experiment (crossing time, fixed step). It "
+                                   "runs unchanged in libcosim, ecos, fmpy.ssp and "
+                                   "`vbi-cosim run-ssp`.")
+    add_scenario_options(p)
     p.add_argument("--out", metavar="FILE.ssp", default="system.ssp",
                    help="archive to write (default: system.ssp)")
     p.add_argument("--fmu-dir", metavar="DIR",
                    help="FMU build folder (default: the per-user cache)")
     p.add_argument("--no-road", action="store_true",
                    help="leave the RoadProfile FMU out (the road inputs stay at 0)")
-    p.add_argument("--no-system-outputs", action="store_true",
-                   help="declare no system output connectors (midspan deflection, "
-                        "contact forces), for hosts that cannot read connections to "
-                        "the system, such as libcosim 0.0.6 and ecos 0.7.2")
+    p.add_argument("--system-outputs", action="store_true",
+                   help="also declare system output connectors (midspan deflection, "
+                        "every wheel's contact force), for the fmu-manipulation-toolbox's "
+                        "container; libcosim and ecos refuse connections that end on "
+                        "the system")
     p.add_argument("--native-host", action="store_true",
                    help="pack FMUs linked to this Python's libpython, for hosts without "
                         "a Python of their own, such as the ecos command line (needs "
@@ -65,17 +65,25 @@ def register_ssp(sub) -> None:
 
 
 def run_ssp(args) -> int:
-    from vbi_cosim.config import resolve_scenario
+    import os
+
+    from vbi_cosim.cli.options import output_folder, scenario_from_args
 
     from .ssp_export import write_ssp
     if not str(args.out).endswith(".ssp"):
         raise ValueError(f"--out {args.out!r}: the archive name must end in .ssp")
-    scenario = resolve_scenario(args.config, args.preset)
-    try:
-        path = write_ssp(args.out, scenario, with_road=not args.no_road,
-                         fmu_dir=args.fmu_dir, system_outputs=not args.no_system_outputs,
-                         native_host=args.native_host)
-    except RuntimeError as exc:                  # a failed build, no patchelf, ...
-        return _failed("export-ssp", exc)
+    if os.path.isdir(args.out):
+        raise ValueError(f"--out {args.out!r}: is a folder; give the archive's name")
+    scenario = scenario_from_args(args)
+    with output_folder("--out", os.path.dirname(os.path.abspath(args.out))):
+        try:
+            path = write_ssp(args.out, scenario, with_road=not args.no_road,
+                             fmu_dir=args.fmu_dir, system_outputs=args.system_outputs,
+                             native_host=args.native_host)
+        except RuntimeError as exc:                  # a failed build, no patchelf, ...
+            return _failed("export-ssp", exc)
+        except OSError as exc:          # the folder was writable a moment ago
+            raise ValueError(f"--out {args.out!r}: cannot write the archive "
+                             f"({exc.strerror or exc})") from None
     print(f"wrote {path}")
     return 0

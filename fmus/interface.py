@@ -1,10 +1,15 @@
-"""The interface of the three VBI FMUs: one source of truth for names and wiring.
+"""The interface of the VBI FMUs: one source of truth for names and wiring.
 
-The FMU scripts register their variables from these tables, the SSP export writes
-its connectors and connections from them, and the master imports the names from
-here. Units are SI; sign convention of ``physics-notes.md``: displacements positive
-up, pitch positive nose-up, contact forces positive pushing the deck down, axle
-positions measured along the road from the bridge's left support.
+Every FMU's variables are generated here from its build-time layout:
+:func:`planar_vehicle_variables`, :func:`bridge_variables`, :func:`road_variables`
+(the default builds, the published two-axle FMUs, are the empty layouts; the
+HalfCarVehicle is the PlanarVehicle interface under the names of
+:data:`HALF_CAR_NAMES`). The FMU classes register their variables from them, the
+system plan and the SSP export take their connectors and connections from them,
+and the master imports the names from here. Units are SI; sign convention of
+``physics-notes.md``: displacements positive up, pitch positive nose-up, contact
+forces positive pushing the deck down, axle positions measured along the road from
+the bridge's left support.
 
 Dependencies (``depends``) are the *inputs* an output depends on algebraically at
 one communication point (FMI 2.0 ModelStructure/Outputs): the contact forces on
@@ -17,7 +22,8 @@ FMUs and read by the master without loading any FMI package.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+from dataclasses import dataclass, replace
 
 VEHICLE = "HalfCarVehicle"
 BRIDGE = "ModalBridge"
@@ -72,49 +78,25 @@ _NEWMARK = (
     _p("substeps", None, "Newmark steps per communication step (inputs linearly "
        "interpolated across the step)", 1, "Integer"),
 )
+_SPEED = _p("speed", "m/s", "Vehicle speed v (constant)", 80 / 3.6)
+_START = _p("initial_front_axle_position", "m", "Front axle position at the start time "
+            "(the road's approach: -approach)", -50.0)
+_UNILATERAL = ("Tyres that push and never pull: a wheel whose contact force reaches 0 "
+               "leaves the road (force 0, its axle flies) until it touches down, the "
+               "switch located within the (sub)step on the interpolated inputs; false: "
+               "linear tyres (the paper's; a negative force is reported)")
+
+H20_44 = {"body_mass": 17_000.0, "pitch_inertia": 90_000.0, "front_axle_mass": 600.0,
+          "rear_axle_mass": 1_000.0, "front_suspension_stiffness": 232e3,
+          "rear_suspension_stiffness": 746e3, "front_suspension_damping": 50e3,
+          "rear_suspension_damping": 70e3, "front_tyre_stiffness": 1.57e6,
+          "rear_tyre_stiffness": 3.14e6, "front_axle_distance": 3.8,
+          "rear_axle_distance": 1.5}
+"""The H20-44 half-car (``params.HalfCar`` fields, SI): the start values of the
+vehicle FMUs built without a layout."""
 
 # Start values are the H20-44 half-car and the Teesta bridge (presets.teesta()).
-VEHICLE_VARIABLES = (
-    _p("body_mass", "kg", "Sprung (body) mass m_s", 17_000.0),
-    _p("pitch_inertia", "kg.m2", "Body pitch moment of inertia J", 90_000.0),
-    _p("front_axle_mass", "kg", "Front unsprung mass m_t1", 600.0),
-    _p("rear_axle_mass", "kg", "Rear unsprung mass m_t2", 1_000.0),
-    _p("front_suspension_stiffness", "N/m", "Front suspension stiffness k_s1", 232e3),
-    _p("rear_suspension_stiffness", "N/m", "Rear suspension stiffness k_s2", 746e3),
-    _p("front_suspension_damping", "N.s/m", "Front suspension damping c_s1", 50e3),
-    _p("rear_suspension_damping", "N.s/m", "Rear suspension damping c_s2", 70e3),
-    _p("front_tyre_stiffness", "N/m", "Front tyre stiffness k_t1", 1.57e6),
-    _p("rear_tyre_stiffness", "N/m", "Rear tyre stiffness k_t2", 3.14e6),
-    _p("front_axle_distance", "m", "Centre of gravity to front axle a1", 3.8),
-    _p("rear_axle_distance", "m", "Centre of gravity to rear axle a2", 1.5),
-    _p("speed", "m/s", "Vehicle speed v (constant)", 80 / 3.6),
-    _p("initial_front_axle_position", "m", "Front axle position at the start time "
-       "(the road's approach: -approach)", -50.0),
-    *_NEWMARK,
-    _i("front_deck_deflection", "m", "Deck deflection under the front wheel (up +)"),
-    _i("rear_deck_deflection", "m", "Deck deflection under the rear wheel (up +)"),
-    _i("front_road_elevation", "m", "Road elevation under the front wheel (up +)"),
-    _i("rear_road_elevation", "m", "Road elevation under the rear wheel (up +)"),
-    _o("front_axle_position", "m", "Front axle position along the road"),
-    _o("rear_axle_position", "m", "Rear axle position along the road"),
-    _o("front_contact_force", "N", "Front tyre force on the deck (+ pushes down): "
-       "W1 + k_t1 (y_c1 - y_t1)", ("front_deck_deflection", "front_road_elevation")),
-    _o("rear_contact_force", "N", "Rear tyre force on the deck (+ pushes down): "
-       "W2 + k_t2 (y_c2 - y_t2)", ("rear_deck_deflection", "rear_road_elevation")),
-    _o("y_s", "m", "Body bounce from static equilibrium (up +)"),
-    _o("theta", "rad", "Body pitch from static equilibrium (nose-up +)"),
-    _o("y_t1", "m", "Front axle hop from static equilibrium (up +)"),
-    _o("y_t2", "m", "Rear axle hop from static equilibrium (up +)"),
-    _o("body_acceleration", "m/s2", "Body vertical acceleration d2 y_s / dt2 (up +)"),
-    # last, so the value references of the variables above stay as they were
-    _p("unilateral_contact", None, "Tyres that push and never pull: a wheel whose "
-       "contact force reaches 0 leaves the road (force 0, its axle flies) until it "
-       "touches down, the switch located within the (sub)step on the interpolated "
-       "inputs; false: linear tyres (the paper's; a negative force is reported)",
-       False, "Boolean"),
-)
-
-BRIDGE_VARIABLES = (
+BRIDGE_PARAMETERS = (
     _p("span", "m", "Span length L", 50.0),
     _p("flexural_rigidity", "N.m2", "Flexural rigidity EI", 6.96e10),
     _p("mass_per_length", "kg/m", "Mass per unit length m", 6818.5),
@@ -123,23 +105,81 @@ BRIDGE_VARIABLES = (
     _p("modes", None, "Number of modes kept", 10, "Integer"),
     _p("condense_rotations", None, "Modes from the statically condensed "
        "eigenproblem (paper eqs. 15-17)", False, "Boolean"),
-    *_NEWMARK,
-    _i("front_axle_position", "m", "Front axle position from the left support"),
-    _i("rear_axle_position", "m", "Rear axle position from the left support"),
-    _i("front_contact_force", "N", "Front tyre force on the deck (+ pushes down)"),
-    _i("rear_contact_force", "N", "Rear tyre force on the deck (+ pushes down)"),
-    _o("front_deflection", "m", "Deck deflection under the front axle (up +; 0 off "
-       "the span)", ("front_axle_position",)),
-    _o("rear_deflection", "m", "Deck deflection under the rear axle (up +; 0 off "
-       "the span)", ("rear_axle_position",)),
-    _o("midspan_deflection", "m", "Deck deflection at midspan (up +)"),
 )
+"""Every parameter a ModalBridge may have; a build declares those its layout
+leaves settable (:func:`bridge_variables`)."""
+
+ROAD_PARAMETERS = (
+    _p("road_class", None, "none, ISO 8608 class A..H (geometric mean) or "
+       "boundary A-B..G-H", "none", "String"),
+    _p("seed", None, "Seed of the phase generator", 0, "Integer"),
+    _p("approach", "m", "Approach length before the span (does not change the "
+       "elevation; the vehicle starts at -approach)", 50.0),
+    _p("wavenumber_min", "1/m", "Lowest spatial frequency of the sum [cycle/m]", 0.01),
+    _p("wavenumber_max", "1/m", "Highest spatial frequency of the sum [cycle/m]", 3.0),
+    _p("sample_spacing", "m", "Sample spacing of the profile", 0.02),
+    _p("profile", None, "CSV file of a measured profile (x [m], elevation [m]); "
+       "relative paths are resolved in the FMU's resources; empty: random profile",
+       "", "String"),
+)
+"""The parameters of every RoadProfile build."""
+
+HALF_CAR_WHEELS = ("front", "rear")
+"""The point names of the published two-axle FMUs (the default builds of
+ModalBridge and RoadProfile, and HalfCarVehicle): point 1 is the front axle,
+point 2 the rear one. Layout builds name their points by number (``p{k}_...``)."""
+
+
+def _point_label(layout: dict, k: int) -> str:
+    return f"the {HALF_CAR_WHEELS[k - 1]} axle" if not layout else f"contact point {k}"
+
+
+def contact_point_names(layout: dict, k: int) -> tuple[str, str, str]:
+    """(position input, contact-force input, deflection output) of contact point k
+    (1-based) of the ModalBridge of ``layout``: ``p{k}_position``,
+    ``p{k}_contact_force``, ``p{k}_deflection``; the default build (empty
+    layout): ``front_axle_position``, ``front_contact_force``, ``front_deflection``
+    and the same for ``rear``."""
+    if not layout:
+        wheel = HALF_CAR_WHEELS[k - 1]
+        return f"{wheel}_axle_position", f"{wheel}_contact_force", f"{wheel}_deflection"
+    return f"p{k}_position", f"p{k}_contact_force", f"p{k}_deflection"
+
+
+def deck_rate_names(k: int) -> tuple[str, str]:
+    """(deck rate output, deck slope output) of contact point k (1-based) of a
+    ModalBridge built with ``contact_rates``: ``p{k}_deflection_rate``,
+    ``p{k}_slope``."""
+    return f"p{k}_deflection_rate", f"p{k}_slope"
+
+
+def axle_port(i: int, quantity: str) -> str:
+    """The PlanarVehicle variable of axle i (1-based, front to rear) for a quantity
+    (``position``, ``contact_force``, ``contact``, ``deck_deflection``,
+    ``road_elevation``, ``deck_deflection_rate``, ``deck_slope``,
+    ``road_slope``): ``axle{i}_{quantity}``."""
+    return f"axle{i}_{quantity}"
+
+
+def road_point_names(layout: dict, k: int) -> tuple[str, str, str]:
+    """(position input, elevation output, slope output) of point k (1-based) of the
+    RoadProfile of ``layout``: ``p{k}_position``, ``p{k}_elevation``,
+    ``p{k}_slope``; the default build (empty layout): ``front_axle_position``,
+    ``front_elevation`` and the same for ``rear`` (no slopes)."""
+    if not layout:
+        wheel = HALF_CAR_WHEELS[k - 1]
+        return f"{wheel}_axle_position", f"{wheel}_elevation", f"{wheel}_slope"
+    return f"p{k}_position", f"p{k}_elevation", f"p{k}_slope"
+
 
 BRIDGE_RESOURCE = "bridge.json"
 """Resource file of a ModalBridge built from a layout: the bridge definition."""
 MODES_RESOURCE = "modes.csv"
 """Resource file of a ModalBridge built from imported modes: the modes file."""
 
+_SIMPLE_SPAN = tuple(v.name for v in BRIDGE_PARAMETERS)
+"""Parameters of the default build: the simple span of constant section is
+defined by them."""
 _BEAM_SCALARS = ("damping_ratio", "elements", "modes", "condense_rotations")
 """Parameters of a layout-built beam bridge that stay settable (scalars)."""
 _IMPORTED_SCALARS = ("modes",)
@@ -151,59 +191,61 @@ _EFFECT_WORDS = {"deflection": "Deflection (up +)", "moment": "Bending moment (s
                  "reaction": "Support reaction (up +)"}
 
 
-def contact_point_inputs(k: int) -> tuple[str, str]:
-    """(position input, contact-force input) of contact point k (1-based) of a
-    layout-built ModalBridge: ``p{k}_position``, ``p{k}_contact_force``."""
-    return f"p{k}_position", f"p{k}_contact_force"
-
-
-def contact_point_output(k: int) -> str:
-    """The deck-deflection output under contact point k (1-based): ``p{k}_deflection``."""
-    return f"p{k}_deflection"
-
-
 def effect_output(point: str, effect: str) -> str:
     """The output of one load effect at a named point: ``{point}_{effect}``."""
     return f"{point}_{effect}"
 
 
+def bridge_contact_points(layout: dict) -> int:
+    """The number of contact points of the ModalBridge of ``layout`` (2 for the
+    default build); ValueError naming a bad count."""
+    if not layout:
+        return len(HALF_CAR_WHEELS)
+    n = layout.get("contact_points")
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ValueError(f"ModalBridge layout: contact_points = {n!r}: expected an "
+                         "integer >= 1")
+    return n
+
+
 def bridge_variables(layout: dict) -> tuple[Variable, ...]:
     """The variables of a ModalBridge built with ``layout`` (``fmus.specs.bridge_spec``);
-    an empty layout: ``BRIDGE_VARIABLES``, the two-axle simple span.
+    an empty layout: the default build, the simple span with the front and rear
+    axle (``BRIDGE_VARIABLES``).
 
     Layout keys: ``contact_points`` N; ``imported_modes`` (true: the modes of
     ``resources/modes.csv``); ``corrected`` (the load effects carry the
     mode-acceleration correction); ``points``: [{name, x, effects}] of
     ``load_effects``; ``nominal``: {effect: declared magnitude}; ``summary``
-    (text). Variables, in order: the scalar
-    parameters that remain (beam: damping_ratio, elements, modes,
-    condense_rotations; imported modes: modes) and the Newmark ones; inputs
-    ``p{k}_position`` for k = 1..N, then ``p{k}_contact_force``; outputs
-    ``p{k}_deflection``, then ``{point}_{effect}`` of each point, then
-    ``midspan_deflection``. Raises ValueError naming a bad layout value.
+    (text). Variables, in order: the parameters (default build: the span's, then
+    damping_ratio, elements, modes, condense_rotations; beam: those four; imported
+    modes: modes) and the Newmark ones; the position inputs of the contact points
+    (:func:`contact_point_names`), then their force inputs; outputs the
+    deflection under each point, then ``{point}_{effect}`` of each output point,
+    then ``midspan_deflection``, then the deck rates (:func:`deck_rate_outputs`).
+    Raises ValueError naming a bad layout value.
     """
+    n = bridge_contact_points(layout)
     if not layout:
-        return BRIDGE_VARIABLES
-    n = layout.get("contact_points")
-    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-        raise ValueError(f"ModalBridge layout: contact_points = {n!r}: expected an "
-                         "integer >= 1")
-    scalars = _IMPORTED_SCALARS if layout.get("imported_modes") else _BEAM_SCALARS
-    fixed = " (the bridge itself is fixed at build time: resources/" \
-        f"{BRIDGE_RESOURCE})"
-    out = [_p(v.name, v.unit, v.description + (fixed if v.name == "modes" else ""),
-              v.start, v.type)
-           for v in BRIDGE_VARIABLES if v.name in scalars]
+        out = list(BRIDGE_PARAMETERS)
+    else:
+        scalars = _IMPORTED_SCALARS if layout.get("imported_modes") else _BEAM_SCALARS
+        fixed = " (the bridge itself is fixed at build time: resources/" \
+            f"{BRIDGE_RESOURCE})"
+        out = [_p(v.name, v.unit, v.description + (fixed if v.name == "modes" else ""),
+                  v.start, v.type)
+               for v in BRIDGE_PARAMETERS if v.name in scalars]
     out += _NEWMARK
-    positions = [contact_point_inputs(k)[0] for k in range(1, n + 1)]
-    forces = [contact_point_inputs(k)[1] for k in range(1, n + 1)]
-    out += [_i(name, "m", f"Position of contact point {k} from the left end of the deck")
-            for k, name in enumerate(positions, start=1)]
-    out += [_i(name, "N", f"Force of contact point {k} on the deck (+ pushes down)")
+    names = [contact_point_names(layout, k) for k in range(1, n + 1)]
+    positions = [position for position, _, _ in names]
+    forces = [force for _, force, _ in names]
+    out += [_i(name, "m", f"Position of {_point_label(layout, k)} from the left end of "
+               "the deck") for k, name in enumerate(positions, start=1)]
+    out += [_i(name, "N", f"Force of {_point_label(layout, k)} on the deck (+ pushes down)")
             for k, name in enumerate(forces, start=1)]
-    out += [_o(contact_point_output(k), "m", f"Deck deflection under contact point {k} "
+    out += [_o(deflection, "m", f"Deck deflection under {_point_label(layout, k)} "
                "(up +; 0 off the deck; modal sum)", (positions[k - 1],))
-            for k in range(1, n + 1)]
+            for k, (_, _, deflection) in enumerate(names, start=1)]
     corrected = bool(layout.get("corrected"))
     method = ("mode-acceleration corrected: exact static part of the FE girder plus the "
               "modal dynamic remainder" if corrected else "plain modal sum")
@@ -220,9 +262,10 @@ def bridge_variables(layout: dict) -> tuple[Variable, ...]:
                                 f"{_EFFECT_WORDS[effect]} at {point['name']} (x = "
                                 f"{float(point['x']):g} m; {method})", None, depends,
                                 None if nominal is None else float(nominal)))
+    where = f", x = {float(layout['reference_midspan']):g} m" \
+        if "reference_midspan" in layout else ""
     out.append(_o("midspan_deflection", "m", "Deck deflection at the middle of the "
-                  "longest span (Bridge.reference_midspan, x = "
-                  f"{float(layout.get('reference_midspan', 0.0)):g} m; up +; modal sum)"))
+                  f"longest span (Bridge.reference_midspan{where}; up +; modal sum)"))
     out += deck_rate_outputs(layout)
     names = [v.name for v in out]
     if len(set(names)) != len(names):
@@ -230,76 +273,6 @@ def bridge_variables(layout: dict) -> tuple[Variable, ...]:
                          f"{sorted(n for n in names if names.count(n) > 1)!r}")
     return tuple(out)
 
-
-HALF_CAR_CONTACT_POINTS = ("front", "rear")
-"""The half-car's wheels in contact-point order: front is p1, rear is p2."""
-
-
-def layout_bridge_connections(wheels=HALF_CAR_CONTACT_POINTS) -> tuple:
-    """The vehicle-bridge loop of a half-car with a layout-built ModalBridge: wheel
-    i (``wheels``, front to rear) is contact point i + 1; same form as
-    ``VBI_CONNECTIONS``."""
-    out = []
-    for k, wheel in enumerate(wheels, start=1):
-        position, force = contact_point_inputs(k)
-        out += [("vehicle", f"{wheel}_axle_position", "bridge", position),
-                ("vehicle", f"{wheel}_contact_force", "bridge", force),
-                ("bridge", contact_point_output(k), "vehicle", f"{wheel}_deck_deflection")]
-    return tuple(out)
-
-
-def layout_bridge_parameters(bridge, run, layout: dict) -> dict:
-    """{parameter: value} of a layout-built ModalBridge for ``bridge`` (a
-    ``params.Bridge``/``Girder``) and ``run`` (its Newmark constants), SI units:
-    the scalar parameters the layout leaves settable, one sub-step."""
-    names = [v.name for v in bridge_variables(layout) if v.kind == "parameter"]
-    values = {"beta": run.beta, "gamma": run.gamma, "substeps": 1}
-    return {n: values[n] if n in values else getattr(bridge, n) for n in names}
-
-
-ROAD_VARIABLES = (
-    _p("road_class", None, "none, ISO 8608 class A..H (geometric mean) or "
-       "boundary A-B..G-H", "none", "String"),
-    _p("seed", None, "Seed of the phase generator", 0, "Integer"),
-    _p("approach", "m", "Approach length before the span (does not change the "
-       "elevation; the vehicle starts at -approach)", 50.0),
-    _p("wavenumber_min", "1/m", "Lowest spatial frequency of the sum [cycle/m]", 0.01),
-    _p("wavenumber_max", "1/m", "Highest spatial frequency of the sum [cycle/m]", 3.0),
-    _p("sample_spacing", "m", "Sample spacing of the profile", 0.02),
-    _p("profile", None, "CSV file of a measured profile (x [m], elevation [m]); "
-       "relative paths are resolved in the FMU's resources; empty: random profile",
-       "", "String"),
-    _i("front_axle_position", "m", "Front axle position from the left support"),
-    _i("rear_axle_position", "m", "Rear axle position from the left support"),
-    _o("front_elevation", "m", "Road elevation under the front axle (up +)",
-       ("front_axle_position",)),
-    _o("rear_elevation", "m", "Road elevation under the rear axle (up +)",
-       ("rear_axle_position",)),
-)
-
-VARIABLES = {VEHICLE: VEHICLE_VARIABLES, BRIDGE: BRIDGE_VARIABLES, ROAD: ROAD_VARIABLES}
-
-VBI_CONNECTIONS = (
-    ("vehicle", "front_axle_position", "bridge", "front_axle_position"),
-    ("vehicle", "rear_axle_position", "bridge", "rear_axle_position"),
-    ("vehicle", "front_contact_force", "bridge", "front_contact_force"),
-    ("vehicle", "rear_contact_force", "bridge", "rear_contact_force"),
-    ("bridge", "front_deflection", "vehicle", "front_deck_deflection"),
-    ("bridge", "rear_deflection", "vehicle", "rear_deck_deflection"),
-)
-"""(source component, output, target component, input) of the vehicle-bridge loop."""
-
-ROAD_CONNECTIONS = (
-    ("vehicle", "front_axle_position", "road", "front_axle_position"),
-    ("vehicle", "rear_axle_position", "road", "rear_axle_position"),
-    ("road", "front_elevation", "vehicle", "front_road_elevation"),
-    ("road", "rear_elevation", "vehicle", "rear_road_elevation"),
-)
-"""Wiring of the RoadProfile FMU; leave it out when the master feeds roughness."""
-
-ROUGHNESS_INPUTS = {"front": ("vehicle", "front_road_elevation"),
-                    "rear": ("vehicle", "rear_road_elevation")}
-"""Vehicle inputs a master sets from a road profile instead of the RoadProfile FMU."""
 
 UNITS = {
     # name: SI base-unit exponents
@@ -360,31 +333,6 @@ def scenario_parameters(scenario) -> dict[str, dict[str, object]]:
     return out
 
 
-def start_values(scenario) -> dict[str, dict[str, object]]:
-    """The scenario's parameter values that differ from the start values above:
-    {model identifier: {parameter name: value}} (what ``export-ssp`` builds into
-    the FMUs, so a host that ignores the SSD's bindings still runs the scenario)."""
-    out = {}
-    for component, values in scenario_parameters(scenario).items():
-        model = COMPONENTS[component]
-        changed = {name: value for name, value in values.items()
-                   if value != variable(model, name).start}
-        if changed:
-            out[model] = changed
-    return out
-
-
-SYSTEM_OUTPUTS = (("bridge", "midspan_deflection"), ("vehicle", "front_contact_force"),
-                  ("vehicle", "rear_contact_force"))
-"""(component, output) exposed as outputs of the exported system, same names."""
-
-
-def crossing_time(scenario) -> float:
-    """Time [s] until the rear axle has left the span, plus the run's extra time."""
-    travel = scenario.road.approach + scenario.bridge.span + scenario.vehicle.wheelbase
-    return travel / scenario.run.speed + scenario.run.extra_time
-
-
 # ------------------------------------------------------ PlanarVehicle (any vehicle)
 PLANAR_VEHICLE = "PlanarVehicle"
 PLANAR_VEHICLE_MODULE = "planar_vehicle_fmu"
@@ -392,7 +340,7 @@ PLANAR_VEHICLE_MODULE = "planar_vehicle_fmu"
 
 DEFAULT_PLANAR_LAYOUT = {"axles_per_body": [2], "contact_rates": False}
 """The layout of a PlanarVehicle FMU built without one: the half-car (one body on
-two axles, no tyre damping), with the H20-44 start values of ``VEHICLE_VARIABLES``."""
+two axles, no tyre damping), with the H20-44 start values (``H20_44``)."""
 
 
 def planar_layout(vehicle) -> dict:
@@ -435,11 +383,11 @@ def planar_dof_names(layout) -> tuple[str, ...]:
 
 
 def _planar_defaults(per_body) -> dict:
-    """Start values: the H20-44 half-car's (``VEHICLE_VARIABLES``) for the default
-    layout; for any other layout placeholders that make a valid vehicle (bodies of
-    the half-car's body, axles of its rear axle 1.3 m apart), meant to be replaced
-    by the vehicle's values that a build for a scenario writes."""
-    half = {v.name: v.start for v in VEHICLE_VARIABLES if v.kind == "parameter"}
+    """Start values: the H20-44 half-car's (``H20_44``) for the default layout; for
+    any other layout placeholders that make a valid vehicle (bodies of the
+    half-car's body, axles of its rear axle 1.3 m apart), meant to be replaced by
+    the vehicle's values that a build for a scenario writes."""
+    half = H20_44
     if per_body == [2]:
         axles = [("front", half["front_axle_distance"]), ("rear", -half["rear_axle_distance"])]
         out = {"body1_mass": half["body_mass"], "body1_pitch_inertia": half["pitch_inertia"]}
@@ -508,30 +456,28 @@ def planar_vehicle_variables(layout=None) -> tuple[Variable, ...]:
                    "of mass", start["pin_tractor"]),
                 _p("pin_trailer", "m", "Fifth-wheel pin ahead (+) of the semitrailer's "
                    "centre of mass", start["pin_trailer"])]
-    half = {v.name: v for v in VEHICLE_VARIABLES}
-    out += [half["speed"],
+    out += [_SPEED,
             _p("direction", None, "Travel direction: +1 toward +x, -1 toward -x (axle i "
                "at x_1 - direction offset_i)", 1, "Integer"),
-            half["initial_front_axle_position"], *_NEWMARK,
-            _p("unilateral_contact", None, half["unilateral_contact"].description, True,
-               "Boolean")]
+            _START, *_NEWMARK,
+            _p("unilateral_contact", None, _UNILATERAL, True, "Boolean")]
     for i in range(1, n_axles + 1):
-        a = f"axle{i}"
-        inputs = [_i(f"{a}_deck_deflection", "m", f"Deck deflection under axle {i} (up +)"),
-                  _i(f"{a}_road_elevation", "m", f"Road elevation under axle {i} (up +)")]
+        port = functools.partial(axle_port, i)
+        inputs = [_i(port("deck_deflection"), "m", f"Deck deflection under axle {i} (up +)"),
+                  _i(port("road_elevation"), "m", f"Road elevation under axle {i} (up +)")]
         if layout["contact_rates"]:
-            inputs += [_i(f"{a}_deck_deflection_rate", "m/s", "Time rate dw/dt of the deck "
+            inputs += [_i(port("deck_deflection_rate"), "m/s", "Time rate dw/dt of the deck "
                           f"deflection at the point under axle {i} (the point held fixed)"),
-                       _i(f"{a}_deck_slope", "1", f"Slope dw/dx of the deflected deck under "
+                       _i(port("deck_slope"), "1", "Slope dw/dx of the deflected deck under "
                           f"axle {i}"),
-                       _i(f"{a}_road_slope", "1", f"Slope dr/dx of the road under axle {i}")]
+                       _i(port("road_slope"), "1", f"Slope dr/dx of the road under axle {i}")]
         out += inputs
-        out += [_o(f"{a}_position", "m", f"Axle {i} position along the road"),
-                _o(f"{a}_contact_force", "N", f"Tyre force of axle {i} on the deck (+ pushes "
+        out += [_o(port("position"), "m", f"Axle {i} position along the road"),
+                _o(port("contact_force"), "N", f"Tyre force of axle {i} on the deck (+ pushes "
                    "down): W + k_t (y_c - y_t) + c_t (y_c' - y_t'), y_c = deck deflection + "
                    "road elevation, y_c' = dw/dt + direction speed (dw/dx + dr/dx); 0 "
                    "while airborne", tuple(v.name for v in inputs)),
-                _o(f"{a}_contact", "1", f"1 while axle {i}'s tyre is on the road or deck, "
+                _o(port("contact"), "1", f"1 while axle {i}'s tyre is on the road or deck, "
                    "0 while airborne")]
     for name in planar_dof_names(layout):
         if name.startswith("y_t"):
@@ -576,37 +522,157 @@ def deck_rate_outputs(layout: dict) -> tuple[Variable, ...]:
     if not layout.get("contact_rates"):
         return ()
     n = layout["contact_points"]
-    positions = [contact_point_inputs(k)[0] for k in range(1, n + 1)]
+    positions = [contact_point_names(layout, k)[0] for k in range(1, n + 1)]
     return tuple(
-        [_o(f"p{k}_deflection_rate", "m/s", f"Time rate dw/dt of the deck deflection at "
+        [_o(deck_rate_names(k)[0], "m/s", f"Time rate dw/dt of the deck deflection at "
             f"contact point {k}, the point held fixed (0 off the deck)", (positions[k - 1],))
          for k in range(1, n + 1)]
-        + [_o(f"p{k}_slope", "1", f"Slope dw/dx of the deflected deck at contact point {k} "
-              "(0 off the deck)", (positions[k - 1],)) for k in range(1, n + 1)])
+        + [_o(deck_rate_names(k)[1], "1", f"Slope dw/dx of the deflected deck at contact "
+              f"point {k} (0 off the deck)", (positions[k - 1],)) for k in range(1, n + 1)])
 
 
 # ----------------------------------------------------- RoadProfile with N points
 def road_variables(layout=None) -> tuple[Variable, ...]:
-    """The variables of the RoadProfile FMU of ``layout``; empty: ``ROAD_VARIABLES``
-    (front and rear axle). Layout keys: ``points`` N >= 1, ``slopes`` (bool). Then:
-    the road parameters, inputs ``p{k}_position``, outputs ``p{k}_elevation`` and,
-    with ``slopes``, ``p{k}_slope`` (dr/dx, what a tyre dashpot needs), k = 1..N.
+    """The variables of the RoadProfile FMU of ``layout``; empty: the default build
+    (``ROAD_VARIABLES``), the front and the rear axle without slopes. Layout keys:
+    ``points`` N >= 1, ``slopes`` (bool). Then: the road parameters, the position
+    inputs of the points (:func:`road_point_names`), their elevation outputs and,
+    with ``slopes``, their slope outputs (dr/dx, what a tyre dashpot needs).
     ValueError naming a bad layout value."""
-    if not layout:
-        return ROAD_VARIABLES
-    unknown = sorted(set(layout) - {"points", "slopes"})
-    n = layout.get("points")
-    if unknown or not isinstance(n, int) or isinstance(n, bool) or n < 1 \
-            or not isinstance(layout.get("slopes", False), bool):
-        raise ValueError(f"RoadProfile layout {layout!r}: expected points (an integer "
-                         ">= 1) and slopes (true or false)")
-    out = [v for v in ROAD_VARIABLES if v.kind == "parameter"]
-    positions = [f"p{k}_position" for k in range(1, n + 1)]
-    out += [_i(name, "m", f"Position of point {k} along the road (x = 0 at the "
-               "bridge's left support)") for k, name in enumerate(positions, start=1)]
-    out += [_o(f"p{k}_elevation", "m", f"Road elevation at point {k} (up +)",
-               (positions[k - 1],)) for k in range(1, n + 1)]
+    layout = layout or {}
+    if layout:
+        unknown = sorted(set(layout) - {"points", "slopes"})
+        n = layout.get("points")
+        if unknown or not isinstance(n, int) or isinstance(n, bool) or n < 1 \
+                or not isinstance(layout.get("slopes", False), bool):
+            raise ValueError(f"RoadProfile layout {layout!r}: expected points (an "
+                             "integer >= 1) and slopes (true or false)")
+    else:
+        n = len(HALF_CAR_WHEELS)
+    names = [road_point_names(layout, k) for k in range(1, n + 1)]
+    label = {k: f"the {HALF_CAR_WHEELS[k - 1]} axle" if not layout else f"point {k}"
+             for k in range(1, n + 1)}
+    out = list(ROAD_PARAMETERS)
+    out += [_i(position, "m", f"Position of {label[k]} along the road (x = 0 at the "
+               "bridge's left support)") for k, (position, _, _) in enumerate(names, start=1)]
+    out += [_o(elevation, "m", f"Road elevation under {label[k]} (up +)", (position,))
+            for k, (position, elevation, _) in enumerate(names, start=1)]
     if layout.get("slopes"):
-        out += [_o(f"p{k}_slope", "1", f"Road slope dr/dx at point {k} (of the linearly "
-                   "interpolated samples)", (positions[k - 1],)) for k in range(1, n + 1)]
+        out += [_o(slope, "1", f"Road slope dr/dx under {label[k]} (of the linearly "
+                   "interpolated samples)", (position,))
+                for k, (position, _, slope) in enumerate(names, start=1)]
     return tuple(out)
+
+
+# --------------------------------------- the default builds: the published names
+HALF_CAR_NAMES = (
+    # (HalfCarVehicle variable, PlanarVehicle variable of the default layout,
+    #  what else differs), in the HalfCarVehicle's registration order
+    ("body_mass", "body1_mass", {}),
+    ("pitch_inertia", "body1_pitch_inertia", {}),
+    ("front_axle_mass", "axle1_mass", {}),
+    ("rear_axle_mass", "axle2_mass", {}),
+    ("front_suspension_stiffness", "axle1_suspension_stiffness", {}),
+    ("rear_suspension_stiffness", "axle2_suspension_stiffness", {}),
+    ("front_suspension_damping", "axle1_suspension_damping", {}),
+    ("rear_suspension_damping", "axle2_suspension_damping", {}),
+    ("front_tyre_stiffness", "axle1_tyre_stiffness", {}),
+    ("rear_tyre_stiffness", "axle2_tyre_stiffness", {}),
+    ("front_axle_distance", "axle1_position_on_body", {}),
+    ("rear_axle_distance", "axle2_position_on_body",
+     {"negated": True, "description": "The rear axle behind (+) the body's centre of "
+                                      "mass: minus its position on the body"}),
+    ("speed", "speed", {}),
+    ("initial_front_axle_position", "initial_front_axle_position", {}),
+    ("beta", "beta", {}),
+    ("gamma", "gamma", {}),
+    ("substeps", "substeps", {}),
+    ("front_deck_deflection", "axle1_deck_deflection", {}),
+    ("rear_deck_deflection", "axle2_deck_deflection", {}),
+    ("front_road_elevation", "axle1_road_elevation", {}),
+    ("rear_road_elevation", "axle2_road_elevation", {}),
+    ("front_axle_position", "axle1_position", {}),
+    ("rear_axle_position", "axle2_position", {}),
+    ("front_contact_force", "axle1_contact_force", {}),
+    ("rear_contact_force", "axle2_contact_force", {}),
+    ("y_s", "y_s", {}),
+    ("theta", "theta", {}),
+    ("y_t1", "y_t1", {}),
+    ("y_t2", "y_t2", {}),
+    ("body_acceleration", "body_acceleration", {}),
+    ("unilateral_contact", "unilateral_contact", {"start": False}),
+)
+"""The one table where an FMU name differs from the general vocabulary: the
+HalfCarVehicle FMU (other tools use its names) is the PlanarVehicle interface of
+one body on two axles (``DEFAULT_PLANAR_LAYOUT``) under the names of
+``params.HalfCar``. Its parameters are the half-car's fields, so
+``rear_axle_distance`` is a2 > 0 behind the centre of mass (the PlanarVehicle's
+``axle2_position_on_body`` = -a2); its tyres are linear by default; it has no
+tyre dashpots, no travel direction and no contact flags (the PlanarVehicle
+variables not listed). The order keeps the FMU's value references."""
+
+
+def _front_rear(text: str) -> str:
+    for k, wheel in enumerate(HALF_CAR_WHEELS, start=1):
+        text = text.replace(f"axle {k}", f"the {wheel} axle").replace(
+            f"Axle {k}", f"The {wheel} axle")
+    return text
+
+
+def half_car_variables() -> tuple[Variable, ...]:
+    """The variables of the HalfCarVehicle FMU: those of
+    ``planar_vehicle_variables(DEFAULT_PLANAR_LAYOUT)`` renamed by
+    ``HALF_CAR_NAMES`` (units, kinds, dependencies and start values from there)."""
+    planar = {v.name: v for v in planar_vehicle_variables(DEFAULT_PLANAR_LAYOUT)}
+    rename = {generic: published for published, generic, _ in HALF_CAR_NAMES}
+    out = []
+    for published, generic, change in HALF_CAR_NAMES:
+        v = planar[generic]
+        fields = {"name": published, "depends": tuple(rename[d] for d in v.depends),
+                  "description": change.get("description", _front_rear(v.description))}
+        if change.get("negated"):
+            fields["start"] = -v.start
+        if "start" in change:
+            fields["start"] = change["start"]
+        out.append(replace(v, **fields))
+    return tuple(out)
+
+
+def half_car_port(k: int, quantity: str) -> str:
+    """The HalfCarVehicle variable of axle k (1 front, 2 rear) for a PlanarVehicle
+    quantity (``position``, ``contact_force``, ``deck_deflection``,
+    ``road_elevation``): e.g. ``front_axle_position``."""
+    return {generic: published for published, generic, _ in HALF_CAR_NAMES}[
+        f"axle{k}_{quantity}"]
+
+
+VEHICLE_VARIABLES = half_car_variables()
+"""The HalfCarVehicle FMU's variables (published names)."""
+BRIDGE_VARIABLES = bridge_variables({})
+"""The default ModalBridge build's variables (published names)."""
+ROAD_VARIABLES = road_variables({})
+"""The default RoadProfile build's variables (published names)."""
+VARIABLES = {VEHICLE: VEHICLE_VARIABLES, BRIDGE: BRIDGE_VARIABLES, ROAD: ROAD_VARIABLES}
+
+
+def _half_car_connections() -> tuple[tuple, tuple]:
+    points = range(1, len(HALF_CAR_WHEELS) + 1)
+    bridge = [contact_point_names({}, k) for k in points]
+    road = [road_point_names({}, k) for k in points]
+    vbi = [("vehicle", half_car_port(k, "position"), "bridge", bridge[k - 1][0])
+           for k in points]
+    vbi += [("vehicle", half_car_port(k, "contact_force"), "bridge", bridge[k - 1][1])
+            for k in points]
+    vbi += [("bridge", bridge[k - 1][2], "vehicle", half_car_port(k, "deck_deflection"))
+            for k in points]
+    roads = [("vehicle", half_car_port(k, "position"), "road", road[k - 1][0])
+             for k in points]
+    roads += [("road", road[k - 1][1], "vehicle", half_car_port(k, "road_elevation"))
+              for k in points]
+    return tuple(vbi), tuple(roads)
+
+
+VBI_CONNECTIONS, ROAD_CONNECTIONS = _half_car_connections()
+"""(source component, output, target component, input) of the three default FMUs
+wired as a system (components ``COMPONENTS``): the vehicle-bridge loop, and the
+road's (left out when a host feeds the roughness itself)."""

@@ -103,25 +103,42 @@ class PlanarVehicle(Fmi2Slave):
 
 
 def _vehicle(p: dict, layout: dict):
-    """The ``params.PlanarVehicle`` of the flat parameter values ``p``
-    (ValueError naming a bad field, from ``params``)."""
+    """The ``params.PlanarVehicle`` of the flat parameter values ``p`` (ValueError
+    naming the FMU parameter of a bad field, e.g. ``body1_mass``)."""
     P = physics.params
     bodies, i = [], 1
     for b, n in enumerate(layout["axles_per_body"], start=1):
         axles = []
         for _ in range(n):
             a = f"axle{i}"
-            axles.append(P.Axle(position=p[f"{a}_position_on_body"], mass=p[f"{a}_mass"],
-                                suspension_stiffness=p[f"{a}_suspension_stiffness"],
-                                suspension_damping=p[f"{a}_suspension_damping"],
-                                tyre_stiffness=p[f"{a}_tyre_stiffness"],
-                                tyre_damping=p[f"{a}_tyre_damping"]))
+            axles.append(_as_parameters(a, lambda a=a: P.Axle(
+                position=p[f"{a}_position_on_body"], mass=p[f"{a}_mass"],
+                suspension_stiffness=p[f"{a}_suspension_stiffness"],
+                suspension_damping=p[f"{a}_suspension_damping"],
+                tyre_stiffness=p[f"{a}_tyre_stiffness"], tyre_damping=p[f"{a}_tyre_damping"])))
             i += 1
-        bodies.append(P.Body(mass=p[f"body{b}_mass"], pitch_inertia=p[f"body{b}_pitch_inertia"],
-                             axles=tuple(axles)))
+        bodies.append(_as_parameters(f"body{b}", lambda b=b, axles=tuple(axles): P.Body(
+            mass=p[f"body{b}_mass"], pitch_inertia=p[f"body{b}_pitch_inertia"], axles=axles)))
     pins = dict(pin_tractor=p["pin_tractor"], pin_trailer=p["pin_trailer"]) \
         if len(bodies) == 2 else {}
     return P.PlanarVehicle(bodies=tuple(bodies), **pins)
+
+
+_FIELD_PARAMETER = {"position": "position_on_body"}
+"""``params.Axle`` fields whose FMU parameter has another suffix."""
+
+
+def _as_parameters(prefix: str, make):
+    """``make()``; its ValueError ``Axle.<field> = ...`` or ``Body.<field> = ...``
+    re-raised as ``<prefix>_<parameter> = ...`` (the name a host sets)."""
+    try:
+        return make()
+    except ValueError as exc:
+        head, dot, rest = str(exc).partition(".")
+        field, space, tail = rest.partition(" ")
+        if not dot or head not in ("Axle", "Body") or not space or not field.isidentifier():
+            raise
+        raise ValueError(f"{prefix}_{_FIELD_PARAMETER.get(field, field)} {tail}") from None
 
 
 def with_layout(layout: dict) -> type:

@@ -1,19 +1,19 @@
 """SSP 1.0 export of the VBI system: SystemStructure.ssd + the FMUs in resources/.
 
-The SSD lists the three components with their connectors (unit on every Real),
-the parameter values of a scenario as inline ParameterBindings, the connections of
-``fmus.interface``, system output connectors (midspan deflection and contact
-forces, ``interface.SYSTEM_OUTPUTS``) wired from the components, the SI units, a
+The system is that of ``fmus.system_plan.plan`` (any scenario, the lone half-car
+included). The SSD lists its components with their connectors (unit on every
+Real), the parameter values of the scenario as inline ParameterBindings, the
+plan's connections, on request system output connectors (the midspan deflection
+and every wheel's contact force) wired from the components, the SI units, a
 DefaultExperiment (start 0, stop = the crossing time rounded up to a whole number
 of steps) and the OMSimulator ``org.openmodelica`` fixed-step annotation.
 
-The FMUs packed are built with the scenario's values as their start values
-(``interface.start_values``), so a host that ignores the SSD's parameter bindings
-still runs the scenario the SSP was exported for.
+The FMUs packed are built with their component's values as start values, so a
+host that ignores the SSD's parameter bindings still runs the scenario the SSP
+was exported for.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import tempfile
@@ -23,9 +23,9 @@ from xml.dom.minidom import parseString
 from xml.etree.ElementTree import Element, SubElement, tostring
 
 from . import interface, system_plan
-from .build import add_entry, ensure_fmu, ensure_fmus, ensure_specs
+from .build import add_entry, ensure_specs
 from .native_host import link_libpython
-from .specs import FmuSpec, bridge_spec
+from .specs import FmuSpec
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -50,31 +50,9 @@ def _value(v: interface.Variable, value) -> tuple[str, str]:
     return "String", str(value)
 
 
-def system_structure(parameters: dict, stop_time: float, step: float,
-                     with_road: bool = True, name: str = "VBI",
-                     system_outputs: bool = True, variables: dict | None = None,
-                     vbi_connections: tuple | None = None) -> Element:
-    """The SSD tree of the half-car system. ``parameters``: {component: {parameter:
-    value}} (see ``interface.scenario_parameters``); ``system_outputs``: declare
-    the system output connectors and connect them (SSP 1.0: a connection without
-    ``endElement`` ends on the system). ``variables`` = {model: variables}
-    replaces ``interface.VARIABLES`` of those models and ``vbi_connections`` the
-    vehicle-bridge wiring ``interface.VBI_CONNECTIONS`` (a layout-built bridge,
-    :func:`layout_bridge`)."""
-    tables = {**interface.VARIABLES, **(variables or {})}
-    components = [(comp, f"resources/{model}.fmu", tables[model], parameters.get(comp, {}))
-                  for comp, model in interface.COMPONENTS.items()
-                  if with_road or model != interface.ROAD]
-    wiring = (interface.VBI_CONNECTIONS if vbi_connections is None else vbi_connections) \
-        + (interface.ROAD_CONNECTIONS if with_road else ())
-    exposed = [(comp, out, out) for comp, out in interface.SYSTEM_OUTPUTS] \
-        if system_outputs else []
-    return structure(components, wiring, exposed, stop_time, step, name)
-
-
 def structure(components, connections, exposed, stop_time: float, step: float,
               name: str = "VBI") -> Element:
-    """The SSD tree of any system: ``components`` [(name, source in the archive,
+    """The SSD tree of a system: ``components`` [(name, source in the archive,
     variables (``interface.Variable``), {parameter: value})], ``connections``
     [(source, output, target, input)], ``exposed`` [(component, output, system
     connector name)] (system outputs), a DefaultExperiment to ``stop_time`` [s]
@@ -153,53 +131,6 @@ def stop_time_on_grid(duration: float, step: float) -> float:
     return steps * step
 
 
-def write_ssp(out: str | os.PathLike, scenario, fmus: dict | None = None, *,
-              with_road: bool = True, fmu_dir=None, system_outputs: bool = True,
-              native_host: bool = False) -> Path:
-    """Write the SSP archive of ``scenario`` to ``out``: for a lone half-car the
-    HalfCarVehicle system, for any other vehicle list :func:`write_plan_ssp`.
-
-    ``system_outputs`` False leaves out the system output connectors, for hosts
-    that cannot read connections ending on the system (libcosim 0.0.6 and ecos
-    0.7.2 refuse the whole file). ``native_host`` packs copies of the FMUs made
-    loadable by a host without Python of its own (:func:`native_host.link_libpython`,
-    which says when that is safe; RuntimeError saying what is missing).
-
-    ``fmus`` = {model identifier: FMU path} packs those FMUs as they are; by
-    default the FMUs are built (or taken from the cache, or from ``fmu_dir``) with
-    the scenario's values as start values. The archive is written to a temporary
-    file beside ``out`` and renamed, so a failure leaves no partial archive.
-    """
-    out = Path(out)
-    if not system_plan.is_legacy(scenario):
-        if fmus is not None:
-            raise ValueError("write_ssp: fmus = {...} packs the three default FMUs of a "
-                             "lone half-car; this scenario's FMUs are built for it")
-        return write_plan_ssp(out, scenario, with_road=with_road, fmu_dir=fmu_dir,
-                              system_outputs=system_outputs, native_host=native_host)
-    if fmus is None:
-        starts = interface.start_values(scenario)
-        if not scenario.bridge.is_simple:        # the layout build below replaces it
-            starts.pop(interface.BRIDGE, None)
-        fmus = ensure_fmus(fmu_dir, quiet=False, start_values=starts)
-    params = interface.scenario_parameters(scenario)
-    layout = {}
-    if not scenario.bridge.is_simple:
-        fmus, params, layout = layout_bridge(scenario, fmus, params, fmu_dir)
-    if not with_road:
-        params.pop("road")
-    packed = {model: Path(path).read_bytes() for model, path in fmus.items()}
-    if native_host:
-        packed = {model: _linked(model, data) for model, data in packed.items()}
-    stop = stop_time_on_grid(interface.crossing_time(scenario), scenario.run.time_step)
-    tree = system_structure(params, stop, scenario.run.time_step, with_road,
-                            system_outputs=system_outputs,
-                            **(layout_bridge_structure(layout) if layout else {}))
-    return _write_archive(out, tree, {f"{model}.fmu": packed[model]
-                                      for comp, model in interface.COMPONENTS.items()
-                                      if with_road or model != interface.ROAD})
-
-
 def _write_archive(out: Path, tree: Element, fmus: dict) -> Path:
     """The SSP at ``out``: the SSD of ``tree`` and ``fmus`` ({file name: bytes}) in
     resources/, written beside ``out`` and renamed (no partial archive left)."""
@@ -217,17 +148,31 @@ def _write_archive(out: Path, tree: Element, fmus: dict) -> Path:
     return out
 
 
-def write_plan_ssp(out: str | os.PathLike, scenario, *, with_road: bool = True,
-                   fmu_dir=None, system_outputs: bool = True,
-                   native_host: bool = False) -> Path:
-    """The SSP of any vehicle list (``system_plan.plan``): a PlanarVehicle FMU per
-    vehicle (``vehicle`` or ``vehicle1`` ..), the ModalBridge with a contact point
-    per axle, a RoadProfile FMU per lane (``road`` or ``road_lane{l}``; left out
-    with ``with_road`` false, the road inputs then stay 0). Each FMU is built with
-    its component's values as start values (file ``<model>_<component>.fmu``), so a
-    host that ignores the bindings runs the scenario too. System outputs:
-    ``midspan_deflection`` and ``<wheel>_contact_force`` of every wheel (the
-    monolithic result's wheel names). Options as :func:`write_ssp`."""
+def write_ssp(out: str | os.PathLike, scenario, *, with_road: bool = True,
+              fmu_dir=None, system_outputs: bool = False,
+              native_host: bool = False) -> Path:
+    """Write the SSP archive of ``scenario`` (``system_plan.plan``) to ``out`` and
+    return its path: a PlanarVehicle FMU per vehicle (``vehicle`` or ``vehicle1``
+    ..), the ModalBridge with a contact point per axle, a RoadProfile FMU per lane
+    (``road`` or ``road_lane{l}``; left out with ``with_road`` false, the road
+    inputs then stay 0). Each FMU is built (or taken from the cache, or from
+    ``fmu_dir``) with its component's values as start values (file
+    ``<model>_<component>.fmu``), so a host that ignores the bindings runs the
+    scenario too.
+
+    ``system_outputs`` true adds system output connectors ``midspan_deflection``
+    and ``<wheel>_contact_force`` of every wheel (the monolithic result's wheel
+    names), wired by connections that end on the system (SSP 1.0: no
+    ``endElement``): what the fmu-manipulation-toolbox's container exposes, but
+    libcosim and ecos refuse such a file, so the default leaves them out.
+    ``native_host`` packs copies of the FMUs made loadable by a host without
+    Python of its own (:func:`native_host.link_libpython`, which says when that is
+    safe; RuntimeError saying what is missing).
+
+    The archive is written to a temporary file beside ``out`` and renamed, so a
+    failure leaves no partial archive. Raises ValueError for a scenario the FMUs
+    do not model.
+    """
     out = Path(out)
     vbi = system_plan.plan(scenario, roughness_from="fmu")
     parts = [p for p in vbi.parts if with_road or p.spec.model != interface.ROAD]
@@ -249,25 +194,3 @@ def write_plan_ssp(out: str | os.PathLike, scenario, *, with_road: bool = True,
     tree = structure(components, wiring, exposed, stop, scenario.run.time_step)
     return _write_archive(out, tree, {specs[name].file_name: data
                                       for name, data in packed.items()})
-
-
-def layout_bridge(scenario, fmus: dict, params: dict, fmu_dir=None) -> tuple:
-    """(fmus, params, layout) with the ModalBridge replaced by the layout build of
-    ``scenario.bridge`` (any bridge but the simple span: ``specs.bridge_spec``,
-    two contact points for the half-car) and its parameter values."""
-    spec = bridge_spec(scenario.bridge, len(interface.HALF_CAR_CONTACT_POINTS))
-    # a name of its own, so it never overwrites the default ModalBridge of fmu_dir
-    spec = dataclasses.replace(spec, name=f"{interface.BRIDGE}_{spec.digest()[:12]}")
-    fmus = dict(fmus)
-    fmus[interface.BRIDGE] = ensure_fmu(spec, fmu_dir, quiet=False)
-    params = dict(params)
-    params["bridge"] = interface.layout_bridge_parameters(scenario.bridge, scenario.run,
-                                                          spec.layout)
-    return fmus, params, spec.layout
-
-
-def layout_bridge_structure(layout: dict) -> dict:
-    """The ``system_structure`` keywords of a layout-built bridge: its variables
-    and the half-car's wiring to its contact points."""
-    return {"variables": {interface.BRIDGE: interface.bridge_variables(layout)},
-            "vbi_connections": interface.layout_bridge_connections()}

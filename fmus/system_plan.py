@@ -11,22 +11,24 @@ also takes the rates of the deck and road under its wheels (the bridge's
 ``p{k}_deflection_rate``, ``p{k}_slope`` and the road's ``p{k}_slope``), so the
 partitioned scheme has the terms the monolithic one has.
 
-A lone half-car keeps the interface of its users (``HalfCarVehicle``, the
-front/rear ``ModalBridge`` and ``RoadProfile``): :func:`is_legacy`. The master
+This plan is the one system of every scenario, the lone half-car included (one
+body on two axles, a ModalBridge with two contact points): the master
 (``vbi_cosim.master.vbi``) and the SSP export (``fmus.ssp_export``) both build
-their system from this plan.
+their system from it. The default FMUs of ``build.ensure_fmus``
+(``HalfCarVehicle``, the front/rear ``ModalBridge`` and ``RoadProfile``) are
+FMUs for other tools, not part of any plan.
 
 Component names: ``vehicle`` (one) or ``vehicle1`` .. (several), ``bridge``,
 ``road`` (one lane) or ``road_lane{l}``. Result names are the monolithic
 solver's: ``{wheel}_position|road|displacement|force|contact`` per wheel
 (``front``/``rear`` for two axles, ``axle{i}``, ``v{k}_...`` for several
 vehicles), the DOFs by name, ``body_acceleration`` (vehicle 1's body),
-``midspan_displacement`` and the bridge's load effects ``{point}_{effect}``.
+``midspan_displacement`` and the bridge's load effects ``{point}_{effect}``
+(:data:`WHEEL_RESULTS` says which FMU variable each comes from).
 """
 from __future__ import annotations
 
 import functools
-import re
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -74,14 +76,6 @@ class VbiPlan:
     results: dict
     units: dict
     wheels: tuple
-
-
-def is_legacy(scenario) -> bool:
-    """A lone half-car toward +x from -approach: the HalfCarVehicle system (for
-    the master only on the simple span, whose ModalBridge the default build is;
-    the SSP export packs a layout-built bridge for it otherwise)."""
-    from vbi_cosim.core.params import HalfCar
-    return not scenario.traffic and isinstance(scenario.vehicle, HalfCar)
 
 
 def _check_vehicles(scenario) -> None:
@@ -193,55 +187,86 @@ def plan(scenario, roughness_from: str = "master") -> VbiPlan:
         parts.append(Part(road_names[lane], rspec,
                           functools.partial(RoadProfile, layout=rspec.layout),
                           road_parameters(scenario.road, lane), variables, function))
+    layouts = {part.name: part.spec.layout for part in parts}
     for w in wheels:
-        a = f"axle{w.axle}"
+        axle = functools.partial(interface.axle_port, w.axle)
+        position, force, deflection = interface.contact_point_names(bspec.layout, w.point)
+        at, elevation, slope = interface.road_point_names(layouts[w.road], w.road_point)
         connections += [
-            (w.vehicle, f"{a}_position", "bridge", f"p{w.point}_position"),
-            (w.vehicle, f"{a}_contact_force", "bridge", f"p{w.point}_contact_force"),
-            ("bridge", f"p{w.point}_deflection", w.vehicle, f"{a}_deck_deflection"),
-            (w.vehicle, f"{a}_position", w.road, f"p{w.road_point}_position"),
-            (w.road, f"p{w.road_point}_elevation", w.vehicle, f"{a}_road_elevation")]
+            (w.vehicle, axle("position"), "bridge", position),
+            (w.vehicle, axle("contact_force"), "bridge", force),
+            ("bridge", deflection, w.vehicle, axle("deck_deflection")),
+            (w.vehicle, axle("position"), w.road, at),
+            (w.road, elevation, w.vehicle, axle("road_elevation"))]
         if rates[w.vehicle]:
+            rate, deck_slope = interface.deck_rate_names(w.point)
             connections += [
-                ("bridge", f"p{w.point}_deflection_rate", w.vehicle, f"{a}_deck_deflection_rate"),
-                ("bridge", f"p{w.point}_slope", w.vehicle, f"{a}_deck_slope"),
-                (w.road, f"p{w.road_point}_slope", w.vehicle, f"{a}_road_slope")]
-    results, units = _result_map(wheels, model, dof_slices, parts, several)
+                ("bridge", rate, w.vehicle, axle("deck_deflection_rate")),
+                ("bridge", deck_slope, w.vehicle, axle("deck_slope")),
+                (w.road, slope, w.vehicle, axle("road_slope"))]
+    results, units = _result_map(wheels, model, dof_slices, parts, layouts)
     return VbiPlan(tuple(parts), tuple(connections), results, units, tuple(wheels))
 
 
-def _result_map(wheels, model, dof_slices, parts, several):
-    results, units = {"midspan_displacement": "bridge.midspan_deflection"}, {
-        "midspan_displacement": "m"}
+WHEEL_RESULTS = {
+    # Result array {wheel}_<key>: (component, the FMU quantity it comes from)
+    "position": ("vehicle", "position"),           # PlanarVehicle axle{i}_position
+    "road": ("road", "elevation"),                 # RoadProfile p{k}_elevation
+    "displacement": ("bridge", "deflection"),      # ModalBridge p{k}_deflection
+    "force": ("vehicle", "contact_force"),         # PlanarVehicle axle{i}_contact_force
+    "contact": ("vehicle", "contact"),             # PlanarVehicle axle{i}_contact
+}
+"""The one table where a ``Result`` name (the monolithic solver's, also the CSV
+columns and summary keys of ``simulate``) differs from the FMU variable it comes
+from: per wheel (the FMUs number axles and contact points, the Result names
+wheels), and ``midspan_displacement`` = the ModalBridge's ``midspan_deflection``
+(:data:`MIDSPAN`). The DOFs, ``body_acceleration`` and the load effects
+``{point}_{effect}`` carry the FMU's names (a DOF prefixed by its vehicle's
+``v{k}_`` when there are several)."""
+MIDSPAN = ("midspan_displacement", "midspan_deflection")
+"""(Result name, ModalBridge output) of the deflection at the reference midspan."""
+
+
+def _wheel_port(w: Wheel, key: str, layouts: dict) -> str:
+    from vbi_cosim.fmus import interface
+    component, quantity = WHEEL_RESULTS[key]
+    if component == "vehicle":
+        return f"{w.vehicle}.{interface.axle_port(w.axle, quantity)}"
+    if component == "bridge":
+        names = interface.contact_point_names(layouts["bridge"], w.point)
+        return "bridge." + dict(zip(("position", "contact_force", "deflection"), names))[quantity]
+    names = interface.road_point_names(layouts[w.road], w.road_point)
+    return f"{w.road}." + dict(zip(("position", "elevation", "slope"), names))[quantity]
+
+
+def _result_map(wheels, model, dof_slices, parts, layouts):
+    """{Result name: "component.variable"} and {Result name: unit} (``WHEEL_RESULTS``)."""
+    from vbi_cosim.fmus import interface
+    results, units = {MIDSPAN[0]: f"bridge.{MIDSPAN[1]}"}, {MIDSPAN[0]: "m"}
+    wheel_units = {"position": "m", "road": "m", "displacement": "m", "force": "N",
+                   "contact": ""}
     for w in wheels:
-        a = f"{w.vehicle}.axle{w.axle}"
-        for suffix, port, unit in (("position", f"{a}_position", "m"),
-                                   ("road", f"{w.road}.p{w.road_point}_elevation", "m"),
-                                   ("displacement", f"bridge.p{w.point}_deflection", "m"),
-                                   ("force", f"{a}_contact_force", "N"),
-                                   ("contact", f"{a}_contact", "")):
-            results[f"{w.name}_{suffix}"] = port
-            units[f"{w.name}_{suffix}"] = unit
+        for key in WHEEL_RESULTS:
+            results[f"{w.name}_{key}"] = _wheel_port(w, key, layouts)
+            units[f"{w.name}_{key}"] = wheel_units[key]
     vehicle_parts = [p for p in parts if p.name.startswith("vehicle")]
     for part, dofs in zip(vehicle_parts, dof_slices):
         names = model.dof_names[dofs]
-        own = [v.name for v in part.variables if v.kind == "output"
-               and (v.name.startswith("y_") or v.name.startswith("theta"))]
+        own = interface.planar_dof_names(part.spec.layout)
         for combined, local, unit in zip(names, own, model.dof_units[dofs]):
             results[combined] = f"{part.name}.{local}"
             units[combined] = unit
     results["body_acceleration"] = f"{vehicle_parts[0].name}.body_acceleration"
     units["body_acceleration"] = "m/s2"
     bridge = next(p for p in parts if p.name == "bridge")
+    points = {name for w in wheels for name in (
+        interface.contact_point_names(bridge.spec.layout, w.point)[2],
+        *interface.deck_rate_names(w.point))}
     for v in bridge.variables:                   # the load effects at named points
-        if v.kind == "output" and not _POINT_OUTPUT.fullmatch(v.name) \
-                and v.name != "midspan_deflection":
+        if v.kind == "output" and v.name not in points and v.name != MIDSPAN[1]:
             results[v.name] = f"bridge.{v.name}"
             units[v.name] = v.unit
     return results, units
-
-
-_POINT_OUTPUT = re.compile(r"p\d+_(deflection|deflection_rate|slope)")
 
 
 def road_function(profile, points: int, slopes: bool):

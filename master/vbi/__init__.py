@@ -7,9 +7,8 @@ general master never imports it. ``simulate`` is the ``cosim`` solver
 """
 from __future__ import annotations
 
-from vbi_cosim.master.vbi.cosim import (RESULT_PORTS, build_system, crossing_steps,
-                                        general_system, nominal_values, plan_result,
-                                        road_function_slave, simulate, vbi_result)
+from vbi_cosim.master.vbi.cosim import (build_system, crossing_steps, general_system,
+                                        nominal_values, plan_result, simulate)
 
-__all__ = ["RESULT_PORTS", "build_system", "crossing_steps", "general_system",
-           "nominal_values", "plan_result", "road_function_slave", "simulate", "vbi_result"]
+__all__ = ["build_system", "crossing_steps", "general_system", "nominal_values",
+           "plan_result", "simulate"]

@@ -7,14 +7,14 @@ from __future__ import annotations
 
 
 def register(sub) -> None:
+    from vbi_cosim.cli.options import add_scenario_options
     p = sub.add_parser("validate", help="co-simulation vs monolithic: errors and orders",
                        description="Run the monolithic solver and the co-simulation "
                                    "(Jacobi, Gauss-Seidel in both orders; constant, linear, "
                                    "quadratic extrapolation) at halving steps; print and "
                                    "write the error table with observed orders and a "
                                    "log-log plot.")
-    p.add_argument("--config", metavar="FILE.toml", help="scenario file (default: teesta)")
-    p.add_argument("--preset", default="teesta", help="preset scenario (default: teesta)")
+    add_scenario_options(p)
     p.add_argument("--steps", default="0.01,0.005,0.0025", metavar="H1,H2,...",
                    help="communication steps, each half the previous (default: 0.01,0.005,0.0025)")
     p.add_argument("--slaves", default="in-process", choices=("in-process", "fmu"),
@@ -32,8 +32,8 @@ def run(args) -> int:
     import time
     from pathlib import Path
 
+    from vbi_cosim.cli.options import scenario_from_args
     from vbi_cosim.master.vbi.validation import convergence_study, format_table, plot
-    from vbi_cosim.config import resolve_scenario
 
     try:
         steps = [float(x) for x in args.steps.split(",") if x.strip()]
@@ -46,7 +46,7 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {args.out!r}: exists and is not a folder")
-    scenario = resolve_scenario(args.config, args.preset)
+    scenario = scenario_from_args(args)
     begin = time.perf_counter()
     study = convergence_study(scenario, steps, slaves=args.slaves, workers=args.workers)
     study["wall_time_s"] = time.perf_counter() - begin

@@ -1,23 +1,22 @@
 """The VBI system as one use of the general master, and the ``cosim`` solver.
 
-``build_system(scenario)`` wires the FMUs of ``fmus/``: for a lone half-car on
-the simple span the HalfCarVehicle and ModalBridge (connections and parameter
-values from ``fmus.interface``) and the road input, either the RoadProfile FMU
-(``roughness_from="fmu"``) or a :class:`master.function_slave.FunctionSlave` the
-master evaluates from the ``vbi_cosim.core.road`` profile of the scenario
-(``roughness_from="master"``); for any other vehicle list the system of
-``fmus.system_plan`` (a PlanarVehicle FMU per vehicle, a ModalBridge with a
-contact point per axle, a road per lane, each of the two kinds). Both road kinds
-sit at the same place in the graph (same ports, same dependencies), so they give
-the same result. ``simulate(scenario, **options)`` runs it and returns the same
-:class:`vbi_cosim.core.results.Result` as the monolithic solver, with its array names.
+``build_system(scenario)`` wires the system of ``fmus.system_plan.plan``, the one
+description of every scenario's FMUs (the lone half-car included): a
+PlanarVehicle FMU per vehicle, a ModalBridge with a contact point per axle and a
+road per lane, either the RoadProfile FMU (``roughness_from="fmu"``) or a
+:class:`master.function_slave.FunctionSlave` the master evaluates from the
+``vbi_cosim.core.road`` profile of the scenario (``roughness_from="master"``).
+Both road kinds sit at the same place in the graph (same ports, same
+dependencies), so they give the same result. ``simulate(scenario, **options)``
+runs it and returns the same :class:`vbi_cosim.core.results.Result` as the
+monolithic solver, with its array names (``system_plan.WHEEL_RESULTS`` says which
+FMU variable each comes from).
 """
 from __future__ import annotations
 
 import dataclasses
 import functools
 import math
-from pathlib import Path
 
 import numpy as np
 
@@ -25,47 +24,15 @@ from vbi_cosim.core.results import Result
 
 from vbi_cosim.fmus import system_plan
 
-#: cosim port -> (monolithic result name)
-RESULT_PORTS = {
-    "midspan_displacement": "bridge.midspan_deflection",
-    "front_position": "vehicle.front_axle_position",
-    "front_road": "road.front_elevation",
-    "front_displacement": "bridge.front_deflection",
-    "front_force": "vehicle.front_contact_force",
-    "rear_position": "vehicle.rear_axle_position",
-    "rear_road": "road.rear_elevation",
-    "rear_displacement": "bridge.rear_deflection",
-    "rear_force": "vehicle.rear_contact_force",
-    "y_s": "vehicle.y_s",
-    "theta": "vehicle.theta",
-    "y_t1": "vehicle.y_t1",
-    "y_t2": "vehicle.y_t2",
-    "body_acceleration": "vehicle.body_acceleration",
-}
-
 OPTIONS = ("coupling", "step", "extrapolation", "tolerance", "roughness_from", "order",
            "max_iterations", "acceleration", "slaves", "fmu_dir", "progress", "observers",
            "on_nonconvergence")
 
 
-def road_function_slave(profile, name: str = "road"):
-    """A FunctionSlave computing the road elevation under both axles from a
-    ``vbi_cosim.core.road.RoadProfile`` (ports as the RoadProfile FMU's): the
-    core's own ``profile.elevation``, the one implementation of the road
-    interpolation."""
-    from vbi_cosim.master.function_slave import FunctionSlave
-    return FunctionSlave(name, ["front_axle_position", "rear_axle_position"],
-                         ["front_elevation", "rear_elevation"], profile.elevation,
-                         units={n: "m" for n in ("front_axle_position", "rear_axle_position",
-                                                 "front_elevation", "rear_elevation")})
-
-
 def build_system(scenario, *, fmu_dir=None, roughness_from: str = "master",
                  slaves: str = "fmu"):
-    """The VBI :class:`master.system.System` of a ``Scenario`` with any vehicles.
-
-    A lone half-car: the HalfCarVehicle system (below); anything else: the
-    system of ``fmus.system_plan.plan`` (one PlanarVehicle FMU per vehicle, a
+    """The VBI :class:`master.system.System` of a ``Scenario`` with any vehicles:
+    the system of ``fmus.system_plan.plan`` (one PlanarVehicle FMU per vehicle, a
     ModalBridge with a contact point per axle, a road per lane). Components carry both the
     FMU and its pythonfmu class, so the same system runs with FMU or in-process
     slaves; ``slaves`` "in-process" builds no FMU for it (the classes run here).
@@ -73,10 +40,8 @@ def build_system(scenario, *, fmu_dir=None, roughness_from: str = "master",
     Raises ValueError for a scenario the FMUs cannot run.
     """
     _check_run(scenario, roughness_from)
-    if not _half_car_system(scenario):
-        return general_system(system_plan.plan(scenario, roughness_from), fmu_dir=fmu_dir,
-                              slaves=slaves)
-    return half_car_system(scenario, fmu_dir=fmu_dir, roughness_from=roughness_from)
+    return general_system(system_plan.plan(scenario, roughness_from), fmu_dir=fmu_dir,
+                          slaves=slaves)
 
 
 def _check_run(scenario, roughness_from: str) -> None:
@@ -127,53 +92,6 @@ def _with_resources(slave_class, spec):
     return make
 
 
-def half_car_system(scenario, *, fmu_dir=None, roughness_from: str = "master"):
-    """The HalfCarVehicle, front/rear ModalBridge and RoadProfile system of a lone
-    half-car (the interface its users have)."""
-    from vbi_cosim.fmus import interface
-    from vbi_cosim.fmus.build import ensure_fmus
-    from vbi_cosim.fmus.bridge_fmu import ModalBridge
-    from vbi_cosim.fmus.road_fmu import RoadProfile
-    from vbi_cosim.fmus.vehicle_fmu import HalfCarVehicle
-    from vbi_cosim.master.system import System
-
-    fmus = ensure_fmus(fmu_dir, quiet=False)
-    params = interface.scenario_parameters(scenario)
-    system = (System()
-              .add("vehicle", fmus[interface.VEHICLE], slave_class=HalfCarVehicle,
-                   **params["vehicle"])
-              .add("bridge", fmus[interface.BRIDGE], slave_class=ModalBridge,
-                   **params["bridge"]))
-    if roughness_from == "fmu":
-        road_params = {k: v for k, v in params["road"].items()}
-        if road_params.get("profile"):
-            road_params["profile"] = str(Path(road_params["profile"]).resolve())
-        system = system.add("road", fmus[interface.ROAD], slave_class=RoadProfile,
-                            **road_params)
-    else:
-        from vbi_cosim.core.road import road_profile
-        profile = road_profile(scenario.road)
-        system = system.add("road", factory=lambda name: road_function_slave(profile, name))
-    for src, out, dst, inp in interface.VBI_CONNECTIONS + interface.ROAD_CONNECTIONS:
-        system = system.connect(f"{src}.{out}", f"{dst}.{inp}")
-    return system
-
-
-def nominal_values(scenario) -> dict:
-    """Scale floors of the interface variables for the iterated coupling's
-    tolerance: axle positions ~ span [m], contact forces ~ the static axle
-    loads [N], deflections ~ the static midspan deflection of their sum
-    P L^3 / (48 EI) [m], road elevations ~ 1 mm."""
-    from vbi_cosim.core.vehicle import static_axle_loads
-    b = scenario.bridge
-    load = float(np.sum(static_axle_loads(scenario.vehicle)))
-    w = load * b.span ** 3 / (48.0 * b.flexural_rigidity)
-    return {"vehicle.front_axle_position": b.span, "vehicle.rear_axle_position": b.span,
-            "vehicle.front_contact_force": load, "vehicle.rear_contact_force": load,
-            "bridge.front_deflection": w, "bridge.rear_deflection": w,
-            "road.front_elevation": 1e-3, "road.rear_elevation": 1e-3}
-
-
 def crossing_steps(scenario, step: float) -> int:
     """Steps of size ``step`` until the last axle of every vehicle has left the
     deck (the monolithic solver's rule, so at step = time_step both grids
@@ -181,8 +99,9 @@ def crossing_steps(scenario, step: float) -> int:
     return int(math.ceil(system_plan.crossing_time(scenario) / step - 1e-9))
 
 
-def plan_nominal_values(scenario, vbi) -> dict:
-    """:func:`nominal_values` for the ports of a ``VbiPlan``: positions ~ span,
+def nominal_values(scenario, vbi) -> dict:
+    """Scale floors of the ports of a ``VbiPlan`` for the iterated coupling's
+    tolerance: positions ~ span,
     forces ~ the sum of the static axle loads, deflections ~ its static midspan
     deflection w = P L^3 / (48 EI), deck rates ~ 2 pi f_1 w, deck slopes ~ w / L,
     road elevations and slopes ~ 1e-3."""
@@ -212,38 +131,13 @@ def _frequencies_hz(bridge) -> tuple:
     return tuple(modal_basis(bridge).frequencies_hz.tolist())
 
 
-def _info(scenario, run_info: dict) -> dict:
-    from vbi_cosim.core.vehicle import static_axle_loads
-    info = dict(run_info)
-    info.update(time_step=info.get("step"), speed=scenario.run.speed,
-                road_class=scenario.road.road_class, seed=scenario.road.seed,
-                frequencies_hz=list(_frequencies_hz(scenario.bridge)),
-                static_axle_loads=static_axle_loads(scenario.vehicle).tolist(),
-                wheel_names=["front", "rear"], vbi=True)
-    return info
-
-
-def vbi_result(raw: Result, scenario) -> Result:
-    """Rename the raw co-simulation series to the monolithic result's names."""
-    arrays = {name: raw[port] for name, port in RESULT_PORTS.items() if port in raw}
-    units = {name: raw.units.get(port, "") for name, port in RESULT_PORTS.items() if port in raw}
-    info = _info(scenario, raw.info)
-    forces = [arrays[k] for k in ("front_force", "rear_force") if k in arrays]
-    _contact_info(info, scenario, forces)
-    return Result(raw.t, arrays, units, success=raw.success, status=raw.status,
-                  message=raw.message, info=info)
-
-
-def _contact_info(info: dict, scenario, forces, contacts=None) -> None:
+def _contact_info(info: dict, scenario, forces, contacts) -> None:
     """``contact``, ``wheel_lift_off`` and, unilateral, ``lift_offs``: the lift-offs
-    seen at the communication points (from the contact flags ``contacts``, else
-    from the forces: an airborne wheel's is 0)."""
+    seen at the communication points (from the contact flags ``contacts``)."""
     contact = scenario.run.contact
     info["contact"] = contact
     if contact == "unilateral":
         info["wheel_lift_off"] = bool(any(np.any(f <= 0.0) for f in forces))
-        if contacts is None:                    # an airborne wheel's force is exactly 0
-            contacts = [(np.asarray(f) > 0.0).astype(float) for f in forces]
         info["lift_offs"] = int(sum(np.count_nonzero(np.diff(c) < 0) for c in contacts))
     else:
         info["wheel_lift_off"] = bool(any(np.any(f < 0.0) for f in forces))
@@ -302,15 +196,10 @@ def simulate(scenario, *, coupling: str = "iterative", step: float | None = None
     n = crossing_steps(scenario, h)
     if slaves not in ("fmu", "in-process"):
         raise ValueError(f"slaves {slaves!r} must be 'fmu' or 'in-process'")
-    vbi = None
-    if _half_car_system(scenario):
-        system = build_system(scenario, fmu_dir=fmu_dir, roughness_from=roughness_from)
-        nominal = nominal_values(scenario)
-    else:
-        _check_run(scenario, roughness_from)
-        vbi = system_plan.plan(scenario, roughness_from)
-        system = general_system(vbi, fmu_dir=fmu_dir, slaves=slaves)
-        nominal = plan_nominal_values(scenario, vbi)
+    _check_run(scenario, roughness_from)
+    vbi = system_plan.plan(scenario, roughness_from)
+    system = general_system(vbi, fmu_dir=fmu_dir, slaves=slaves)
+    nominal = nominal_values(scenario, vbi)
     options = dict(coupling=coupling, extrapolation=extrapolation,
                    prefer=slaves,
                    observers=[*observers, *([ProgressBar()] if progress else [])])
@@ -328,12 +217,8 @@ def simulate(scenario, *, coupling: str = "iterative", step: float | None = None
                    if "bad parameter" in line or "[error]" in line]
         quote = f" ({refused[-1]})" if refused and refused[-1] not in first else ""
         raise ValueError(f"the co-simulation could not start: {first}{quote}") from exc
-    result = vbi_result(raw, scenario) if vbi is None else plan_result(raw, scenario, vbi)
+    result = plan_result(raw, scenario, vbi)
     result.info["roughness_from"] = roughness_from
     result.info["slaves"] = slaves
     return result
 
-
-def _half_car_system(scenario) -> bool:
-    """A lone half-car on the simple span: the HalfCarVehicle system of its users."""
-    return system_plan.is_legacy(scenario) and scenario.bridge.is_simple

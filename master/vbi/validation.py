@@ -21,11 +21,14 @@ import numpy as np
 
 SCHEMES = {
     "jacobi": ("jacobi", None),
-    "gauss-seidel": ("gauss-seidel", None),  # order from the dependency graph
+    "gauss-seidel": ("gauss-seidel", "bridge-first"),
     "gauss-seidel vehicle-first": ("gauss-seidel", "vehicle-first"),
 }
-"""name -> (coupling, Gauss-Seidel order); "vehicle-first": every vehicle, then
-the roads, then the bridge (:func:`vehicle_first`)."""
+"""name -> (coupling, Gauss-Seidel order); "bridge-first": the roads, the bridge,
+then every vehicle, so each vehicle gets the fresh deflection (the order the
+theory's force orders need; the dependency graph's order puts the bridge last,
+because its corrected load effects feed its contact-force inputs through);
+"vehicle-first": every vehicle, then the roads, then the bridge (:func:`vehicle_first`)."""
 EXTRAPOLATIONS = ("constant", "linear", "quadratic")
 
 
@@ -50,11 +53,18 @@ def vehicle_first(scenario) -> list:
     """The Gauss-Seidel order of the co-simulation's components with every vehicle
     first, then the roads, then the bridge."""
     from vbi_cosim.fmus import system_plan
-    if system_plan.is_legacy(scenario) and scenario.bridge.is_simple:
-        return ["vehicle", "road", "bridge"]
     parts = [p.name for p in system_plan.plan(scenario).parts]
     return ([n for n in parts if n.startswith("vehicle")]
             + [n for n in parts if n.startswith("road")] + ["bridge"])
+
+
+def bridge_first(scenario) -> list:
+    """The Gauss-Seidel order with the roads first, then the bridge, then every
+    vehicle."""
+    from vbi_cosim.fmus import system_plan
+    parts = [p.name for p in system_plan.plan(scenario).parts]
+    return ([n for n in parts if n.startswith("road")] + ["bridge"]
+            + [n for n in parts if n.startswith("vehicle")])
 
 
 def _cosim(job):
@@ -64,7 +74,8 @@ def _cosim(job):
     opts = dict(coupling=coupling, step=h, extrapolation=extrapolation, slaves=slaves,
                 fmu_dir=fmu_dir)
     if order is not None:
-        opts["order"] = vehicle_first(scenario) if order == "vehicle-first" else order
+        opts["order"] = {"vehicle-first": vehicle_first,
+                         "bridge-first": bridge_first}[order](scenario)
     r = simulate(with_step(scenario, h), **opts)
     if not r.success:
         raise RuntimeError(f"{scheme}/{extrapolation}/h={h}: {r.message}")

@@ -38,8 +38,7 @@ def five_axle_ssp(tmp_path_factory):
     libcosim); its FMUs come from the per-user build cache."""
     from vbi_cosim.fmus.ssp_export import write_ssp
     scenario = five_axle_scenario()
-    return scenario, write_ssp(tmp_path_factory.mktemp("eu5") / "eu5.ssp", scenario,
-                               system_outputs=False)
+    return scenario, write_ssp(tmp_path_factory.mktemp("eu5") / "eu5.ssp", scenario)
 
 
 @pytest.fixture(scope="session")

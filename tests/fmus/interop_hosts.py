@@ -34,10 +34,17 @@ from pathlib import Path
 import numpy as np
 
 SIGNALS = {"midspan": ("bridge", "midspan_deflection"),
-           "front": ("vehicle", "front_contact_force"),
-           "rear": ("vehicle", "rear_contact_force"),
-           "front_elevation": ("road", "front_elevation")}
-"""label -> (component, variable) of the signals a row compares or records."""
+           "front": ("vehicle", "axle1_contact_force"),
+           "rear": ("vehicle", "axle2_contact_force"),
+           "front_elevation": ("road", "p1_elevation")}
+"""label -> (component, variable) of the signals a row compares or records (the
+half-car's system of ``fmus.system_plan.plan``: axle 1 is the front wheel)."""
+
+SYSTEM_SIGNALS = {"midspan": ("", "midspan_deflection"),
+                  "front": ("", "front_contact_force"),
+                  "rear": ("", "rear_contact_force")}
+"""The same signals as the system output connectors of ``export-ssp
+--system-outputs`` (named by the result's wheel names)."""
 
 
 @dataclass
@@ -97,12 +104,35 @@ def run_fmpy_ssp(ssp: Path, h: float, n: int, work: Path, signals=None) -> HostR
     return HostRun("fmpy.ssp", version("fmpy"), out)
 
 
+# --- our master: vbi-cosim run-ssp ----------------------------------------------
+
+def run_our_master(ssp: Path, h: float, n: int, work: Path, signals=None) -> HostRun:
+    """``vbi-cosim run-ssp`` (the console script beside this Python, Jacobi by
+    default) on ``ssp``; the signals read from its ``timeseries.csv`` (row 0 is
+    t = 0). ``signals`` as :func:`run_fmpy_ssp`."""
+    exe = shutil.which("vbi-cosim", path=str(Path(sys.executable).parent)) or \
+        shutil.which("vbi-cosim")
+    with private_temp(work / "tmp"):
+        done = subprocess.run([exe, "run-ssp", str(ssp), "--step", repr(h), "--stop-time",
+                               repr(n * h), "--out", str(work / "out")],
+                              capture_output=True, text=True, timeout=600)
+    if done.returncode != 0:
+        raise RuntimeError(f"vbi-cosim run-ssp failed: {done.stderr.strip()[-2000:]}")
+    with open(work / "out" / "timeseries.csv", newline="") as handle:
+        rows = list(csv.reader(handle))
+    column = {name.split(" [")[0]: i for i, name in enumerate(rows[0])}
+    out = {label: np.array([float(r[column[f"{comp}.{var}"]]) for r in rows[2:]])
+           for label, (comp, var) in (signals or SIGNALS).items()
+           if f"{comp}.{var}" in column}
+    return HostRun("vbi-cosim run-ssp", version("vbi-cosim"), out)
+
+
 # --- libcosim -----------------------------------------------------------------
 
 def run_libcosim(ssp: Path, h: float, n: int, work: Path, signals=None) -> HostRun:
     """libcosim (libcosimpy): applies the SSD's ParameterBindings. ``signals`` as
     :func:`run_fmpy_ssp`."""
-    from vbi_cosim.fmus.libcosim_run import run_ssp
+    from libcosim_run import run_ssp
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     log_output_level(CosimLogLevel.WARNING)
     with private_temp(work):
@@ -238,18 +268,19 @@ def _fmucontainer(description: Path, h: float, work: Path) -> Path:
     return fmu
 
 
-def _run_container(fmu: Path, h: float, n: int, work: Path, host: str) -> HostRun:
+def _run_container(fmu: Path, h: float, n: int, work: Path, host: str,
+                   signals: dict) -> HostRun:
     from fmpy import read_model_description, simulate_fmu
     outputs = {v.name for v in read_model_description(str(fmu)).modelVariables
                if v.causality == "output"}
     wanted = {}
-    for label, (comp, var) in SIGNALS.items():
+    for label, (comp, var) in signals.items():
         for name in (f"{comp}.{var}", var, f"{comp}_{var}"):
             if name in outputs:
                 wanted[label] = name
                 break
     if not {"midspan", "front", "rear"} <= set(wanted):
-        raise RuntimeError(f"{fmu.name} exposes none of {sorted(set(SIGNALS) - set(wanted))}"
+        raise RuntimeError(f"{fmu.name} exposes none of {sorted(set(signals) - set(wanted))}"
                            f" (its outputs: {sorted(outputs)})")
     with private_temp(work / "tmp"):
         result = simulate_fmu(str(fmu), stop_time=n * h, step_size=h, output_interval=h,
@@ -263,28 +294,30 @@ def _run_container(fmu: Path, h: float, n: int, work: Path, host: str) -> HostRu
 def run_container_ssp(ssp: Path, h: float, n: int, work: Path) -> HostRun:
     """``fmucontainer -container system.ssp`` -> one FMU, run by fmpy's
     ``simulate_fmu``. The container exposes the SSD's system connectors as its
-    outputs and does not read ParameterBindings."""
+    outputs (an SSP of ``export-ssp --system-outputs``) and does not read
+    ParameterBindings."""
     work.mkdir(parents=True, exist_ok=True)
     local = work / ssp.name
     shutil.copy2(ssp, local)
     fmu = _fmucontainer(local, h, work)
-    return _run_container(fmu, h, n, work, "fmucontainer(SSP) + fmpy")
+    return _run_container(fmu, h, n, work, "fmucontainer(SSP) + fmpy", SYSTEM_SIGNALS)
 
 
-def run_container_csv(fmus: dict, parameters: dict, h: float, n: int,
+def run_container_csv(fmus: dict, parameters: dict, connections, h: float, n: int,
                       work: Path) -> HostRun:
-    """``fmucontainer -container vbi.csv`` from the three FMUs: the toolbox's own
-    description (LINK rules = our connections, OUTPUT rules, START rules = the
-    scenario's values), run by fmpy's ``simulate_fmu``. The host is given the
-    scenario explicitly, so this row does not depend on the SSD."""
-    from vbi_cosim.fmus import interface
+    """``fmucontainer -container vbi.csv`` from the FMUs ({component: path}): the
+    toolbox's own description (LINK rules = ``connections``, OUTPUT rules, START
+    rules = ``parameters``, {component: {name: value}}), run by fmpy's
+    ``simulate_fmu``. The host is given the scenario explicitly, so this row does
+    not depend on the SSD."""
     work.mkdir(parents=True, exist_ok=True)
-    for model, path in fmus.items():
-        shutil.copy2(path, work / f"{model}.fmu")
-    fmu_of = {c: f"{m}.fmu" for c, m in interface.COMPONENTS.items()}
+    fmu_of = {}
+    for comp, path in fmus.items():     # not "<comp>.fmu": the container's own output names
+        fmu_of[comp] = f"{Path(path).stem}_{comp}.fmu"
+        shutil.copy2(path, work / fmu_of[comp])
     rows = ["rule;from_fmu;from_port;to_fmu;to_port"]
     rows += [f"FMU;{f};;;" for f in fmu_of.values()]
-    for src, out, dst, inp in interface.VBI_CONNECTIONS + interface.ROAD_CONNECTIONS:
+    for src, out, dst, inp in connections:
         rows.append(f"LINK;{fmu_of[src]};{out};{fmu_of[dst]};{inp}")
     for label, (comp, var) in SIGNALS.items():
         rows.append(f"OUTPUT;{fmu_of[comp]};{var};;{comp}.{var}")
@@ -298,21 +331,10 @@ def run_container_csv(fmus: dict, parameters: dict, h: float, n: int,
     description = work / "vbi.csv"
     description.write_text("\n".join(rows) + "\n")
     fmu = _fmucontainer(description, h, work)
-    return _run_container(fmu, h, n, work, "fmucontainer(FMUs+START) + fmpy")
+    return _run_container(fmu, h, n, work, "fmucontainer(FMUs+START) + fmpy", SIGNALS)
 
 
 # --- fmpy, the system as a user's script drives it ------------------------------
-
-def run_fmpy_system(fmus: dict, parameters: dict, h: float, n: int, work: Path,
-                    ) -> HostRun:
-    """The three FMUs as ``fmpy.fmi2.FMU2Slave`` objects in a user's loop
-    (:func:`run_fmpy_components` with the half-car system's wiring)."""
-    from vbi_cosim.fmus import interface
-    return run_fmpy_components({c: fmus[m] for c, m in interface.COMPONENTS.items()},
-                               parameters,
-                               interface.VBI_CONNECTIONS + interface.ROAD_CONNECTIONS,
-                               SIGNALS, h, n, work)
-
 
 def run_fmpy_components(fmus: dict, parameters: dict, connections, signals: dict,
                         h: float, n: int, work: Path) -> HostRun:

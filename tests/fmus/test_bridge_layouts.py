@@ -41,7 +41,7 @@ def _drive(path, cross, outputs):
     host = Host(path)
     x = cross.positions
     w = cross.vehicle.static_loads
-    names = [interface.contact_point_inputs(k + 1) for k in range(x.shape[1])]
+    names = [(f"p{k}_position", f"p{k}_contact_force") for k in range(1, x.shape[1] + 1)]
 
     def inputs(n):
         return {**{p: x[n, k] for k, (p, _) in enumerate(names)},
@@ -213,10 +213,10 @@ def test_exported_continuous_ssp_runs_as_the_monolithic_vbi_solver(built, tmp_pa
     from vbi_cosim.core.monolithic import simulate as monolithic
     sc = dataclasses.replace(_scenario(presets.continuous_3_bridge()),
                              run=Run(speed=100 / 3.6, time_step=DT))
-    ssp = write_ssp(tmp_path / "c3.ssp", sc, dict(built), fmu_dir=tmp_path / "fmus")
+    ssp = write_ssp(tmp_path / "c3.ssp", sc, fmu_dir=tmp_path / "fmus")
     with zipfile.ZipFile(ssp) as z:
         ssd = z.read("SystemStructure.ssd").decode()
-        packed = z.read("resources/ModalBridge.fmu")
+        packed = z.read("resources/ModalBridge_bridge.fmu")
     assert 'startConnector="p1_deflection"' in ssd and 'endConnector="p2_contact_force"' in ssd
     assert 'name="span"' not in ssd                       # not the simple span's parameters
     with zipfile.ZipFile(__import__("io").BytesIO(packed)) as z:
@@ -226,8 +226,8 @@ def test_exported_continuous_ssp_runs_as_the_monolithic_vbi_solver(built, tmp_pa
     # (master.vbi.cosim.nominal_values): the first deflection under an axle that
     # has just entered is tiny, and 1e-10 of itself is below round-off
     nominal = {"bridge.p1_deflection": 1e-3, "bridge.p2_deflection": 1e-3,
-               "vehicle.front_contact_force": 1e5, "vehicle.rear_contact_force": 1e5,
-               "vehicle.front_axle_position": 100.0, "vehicle.rear_axle_position": 100.0}
+               "vehicle.axle1_contact_force": 1e5, "vehicle.axle2_contact_force": 1e5,
+               "vehicle.axle1_position": 100.0, "vehicle.axle2_position": 100.0}
     run = simulate(system, step=DT, stop_time=0.6, coupling="iterative", nominal=nominal,
                    unzip_root=tmp_path / "u")
     assert run.success, run.message
@@ -281,7 +281,7 @@ def test_export_of_an_imported_modes_bridge_packs_its_modes_file(tmp_path):
     sc = dataclasses.replace(presets.continuous_3(), bridge=bridge)
     ssp = write_ssp(tmp_path / "m.ssp", sc, fmu_dir=tmp_path / "fmus")
     with zipfile.ZipFile(ssp) as z:
-        packed = z.read("resources/ModalBridge.fmu")
+        packed = z.read("resources/ModalBridge_bridge.fmu")
         ssd = z.read("SystemStructure.ssd").decode()
     with zipfile.ZipFile(__import__("io").BytesIO(packed)) as z:
         assert z.read(f"resources/{interface.MODES_RESOURCE}") == csv.read_bytes()
@@ -304,8 +304,8 @@ def test_five_contact_points_in_process_are_the_monolithic_solver(tmp_path):
                     layout=spec.layout, start=spec.start)
     assert s._values["elements"] == 50                     # the bridge's, not Teesta's 40
     vr = {v.name: v.value_reference for v in s.vars.values()}
-    ins = [vr[n] for k in range(1, 6) for n in interface.contact_point_inputs(k)]
-    outs = [vr[interface.contact_point_output(k)] for k in range(1, 6)] \
+    ins = [vr[n] for k in range(1, 6) for n in interface.contact_point_names(spec.layout, k)[:2]]
+    outs = [vr[interface.contact_point_names(spec.layout, k)[2]] for k in range(1, 6)] \
         + [vr["support_2_moment"]]
     s.setup_experiment(0.0)
     s.enter_initialization_mode()

@@ -20,10 +20,10 @@ def test_build_fmus_up_to_date_and_export_ssp(built, tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     names = set(zipfile.ZipFile(out).namelist())
-    assert names == {"SystemStructure.ssd", "resources/HalfCarVehicle.fmu",
-                     "resources/ModalBridge.fmu", "resources/RoadProfile.fmu"}
+    assert names == {"SystemStructure.ssd", "resources/PlanarVehicle_vehicle.fmu",
+                     "resources/ModalBridge_bridge.fmu", "resources/RoadProfile_road.fmu"}
     ssd = zipfile.ZipFile(out).read("SystemStructure.ssd").decode()
-    assert 'name="body_mass"' in ssd and "org.openmodelica" in ssd
+    assert 'name="body1_mass"' in ssd and "org.openmodelica" in ssd
     assert "ssd:DefaultExperiment" in ssd
 
 
@@ -38,6 +38,32 @@ def test_export_ssp_bad_input_is_one_line_exit_2(tmp_path):
     assert done.returncode == 2 and "Traceback" not in done.stderr
 
 
+@pytest.mark.parametrize("where", ["unwritable", "under a file"])
+def test_export_ssp_an_out_it_cannot_write_is_one_line_naming_out(tmp_path, where):
+    """Before: ``[Errno 2] ... '/proc/.x.ssp.partial'`` (an internal name) and
+    ``[Errno 17] File exists: 'afile'``."""
+    (tmp_path / "afile").write_text("")
+    out = "/proc/x.ssp" if where == "unwritable" else str(tmp_path / "afile" / "x.ssp")
+    done = subprocess.run([EXE, "export-ssp", "--out", out], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--out" in lines[0] and ".partial" not in lines[0], lines
+    assert "Errno" not in lines[0] and "Traceback" not in done.stderr
+
+
+def test_scenario_options_are_the_shared_ones_and_say_no_false_default():
+    for command in ("export-ssp", "validate"):
+        done = subprocess.run([EXE, command, "--help"], capture_output=True, text=True,
+                              timeout=60)
+        assert done.returncode == 0
+        text = " ".join(done.stdout.split())
+        assert "--config FILE.toml scenario file; its sections override the preset's" in text
+        assert "--vehicle NAME" in text, command
+        config_help = text.split("--config FILE.toml", 2)[-1].split("--preset")[0]
+        assert "default: teesta" not in config_help, (command, config_help)
+
+
 def test_export_ssp_for_a_native_host_packs_fmus_linked_to_libpython(built, tmp_path):
     import sysconfig
 
@@ -46,13 +72,14 @@ def test_export_ssp_for_a_native_host_packs_fmus_linked_to_libpython(built, tmp_
         pytest.skip("needs a shared-library build of CPython")
     folder = next(iter(built.values())).parent
     out = tmp_path / "native.ssp"
-    done = subprocess.run([EXE, "export-ssp", "--native-host", "--no-system-outputs",
+    done = subprocess.run([EXE, "export-ssp", "--native-host",
                            "--fmu-dir", str(folder), "--out", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     with zipfile.ZipFile(out) as z:
-        packed = z.read("resources/ModalBridge.fmu")
-    assert packed != built["ModalBridge"].read_bytes()      # the cache is left as it was
+        packed = z.read("resources/ModalBridge_bridge.fmu")
+    cached = folder / "ModalBridge_bridge.fmu"
+    assert packed != cached.read_bytes()                    # the cache is left as it was
     fmu = tmp_path / "ModalBridge.fmu"
     fmu.write_bytes(packed)
     so = tmp_path / "ModalBridge.so"

@@ -99,7 +99,7 @@ def ssp(request, tmp_path_factory, built):
     out = tmp_path_factory.mktemp("ssp") / "system.ssp"
     from vbi_cosim.fmus.ssp_export import write_ssp
     from vbi_cosim.core import presets
-    write_ssp(out, presets.teesta(), built, system_outputs=False)
+    write_ssp(out, presets.teesta())
     return out, LOOPS
 
 
@@ -116,7 +116,9 @@ def test_libcosim_and_freed_executions_never_abort_at_exit(ssp, tmp_path):
     ssp, loops = ssp
     pytest.importorskip("libcosimpy")
     libcosim = textwrap.dedent(f"""
-        from vbi_cosim.fmus.libcosim_run import run_ssp
+        import sys
+        sys.path.insert(0, {str(Path(__file__).resolve().parent)!r})
+        from libcosim_run import run_ssp
         run_ssp({str(ssp)!r}, step=0.01, stop_time=0.5)
     """)
     freed = textwrap.dedent(f"""

@@ -31,8 +31,8 @@ pytest.importorskip("libcosimpy")
 
 H = 0.01
 SIGNALS = (("midspan_deflection", "midspan_displacement", "bridge.midspan_deflection"),
-           ("front_contact_force", "front_force", "vehicle.front_contact_force"),
-           ("rear_contact_force", "rear_force", "vehicle.rear_contact_force"))
+           ("axle1_contact_force", "front_force", "vehicle.axle1_contact_force"),
+           ("axle2_contact_force", "rear_force", "vehicle.axle2_contact_force"))
 
 
 def _scenario():
@@ -49,7 +49,7 @@ def _scenario():
 
 @pytest.fixture(scope="module")
 def runs(built, tmp_path_factory):
-    from vbi_cosim.fmus.libcosim_run import run_ssp
+    from libcosim_run import run_ssp
     from vbi_cosim.fmus.ssp_export import write_ssp
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from vbi_cosim.master import Execution, ProgressBar, load_ssp
@@ -57,8 +57,7 @@ def runs(built, tmp_path_factory):
 
     log_output_level(CosimLogLevel.WARNING)
     scenario = _scenario()
-    ssp = write_ssp(tmp_path_factory.mktemp("interop-ssp") / "system.ssp", scenario, built,
-                    system_outputs=False)  # libcosim refuses connections to the system
+    ssp = write_ssp(tmp_path_factory.mktemp("interop-ssp") / "system.ssp", scenario)
     n = crossing_steps(scenario, H)
     third_party = run_ssp(ssp, H, n * H)
     # the SAME archive through our SSP loader and master, libcosim's configuration
@@ -95,7 +94,7 @@ def test_the_packaged_cosim_solver_in_jacobi_mode_is_the_same_run(runs, built):
     from vbi_cosim.master.vbi import simulate
     scenario, _, lc, _ = runs
     r = simulate(scenario, coupling="jacobi", step=H, extrapolation="constant",
-                 roughness_from="fmu", fmu_dir=next(iter(built.values())).parent)
+                 roughness_from="fmu")
     assert r.success, r.message
     for lc_name, name, _ in SIGNALS:
         b = np.asarray(r[name])[1:]

@@ -29,11 +29,14 @@ maxima. A host that ran the FMUs' default smooth road instead of the scenario's
 misses this by -2.1 % (midspan) and -14 % (front contact force); the sensitivity
 test shows it.
 
-The SSP is the one ``export-ssp`` writes: its FMUs carry the scenario's values
-as start values, so the hosts that ignore the SSD's ParameterBindings (fmpy.ssp,
-ecos, the toolbox's container of the SSP) run the scenario too. libcosim and ecos
-read the copy written with ``system_outputs=False`` (``--no-system-outputs``):
-both refuse a connection that ends on the system.
+The SSP is the one ``vbi-cosim export-ssp`` writes with no option but the
+scenario (the system of ``fmus.system_plan.plan``): libcosim, ecos (library and,
+with ``--native-host``, command line), fmpy.ssp and our own ``run-ssp`` each run
+that file unchanged. Its FMUs carry the scenario's values as start values, so the
+hosts that ignore the SSD's ParameterBindings (fmpy.ssp, ecos, the toolbox's
+container) run the scenario too. Only the toolbox's container of the SSP needs
+system output connectors, so it reads the copy of ``--system-outputs`` (libcosim
+and ecos refuse a connection that ends on the system).
 """
 from __future__ import annotations
 
@@ -87,6 +90,18 @@ def _our_jacobi(scenario, step, fmu_dir):
     return r
 
 
+def _plan_fmus(scenario):
+    """The plan's FMUs {component: path} (built without start values), their
+    parameters {component: {name: value}} and connections: what a user's loop or
+    the toolbox's own description gets."""
+    from vbi_cosim.fmus import system_plan
+    from vbi_cosim.fmus.build import ensure_specs
+    vbi = system_plan.plan(scenario, roughness_from="fmu")
+    paths = ensure_specs([p.spec for p in vbi.parts])
+    return ({p.name: paths[p.spec.name] for p in vbi.parts},
+            {p.name: p.parameters for p in vbi.parts}, vbi.connections)
+
+
 def _maxima(scenario, r):
     return _on_span_maxima(scenario, r.t, r["midspan_displacement"], r["front_force"],
                            r["rear_force"])
@@ -114,17 +129,25 @@ def reference(built):
 
 @pytest.fixture(scope="module")
 def exported(reference, tmp_path_factory):
-    """(folder, the SSP as export-ssp writes it, the same without system outputs
-    for libcosim, its FMUs)."""
-    from vbi_cosim.fmus.build import ensure_fmus
-    from vbi_cosim.fmus.interface import start_values
-    from vbi_cosim.fmus.ssp_export import write_ssp
+    """(folder, the SSP as ``vbi-cosim export-ssp --config`` writes it, the same
+    with ``--system-outputs`` for the toolbox's container)."""
+    import subprocess
+    import sys
+    from vbi_cosim.config import resolve_scenario
     work = tmp_path_factory.mktemp("interop-matrix")
-    scenario = reference["scenario"]
-    ssp = write_ssp(work / "system.ssp", scenario, fmu_dir=work / "fmus")
-    fmus = ensure_fmus(work / "fmus", start_values=start_values(scenario))
-    plain = write_ssp(work / "system-libcosim.ssp", scenario, fmus, system_outputs=False)
-    yield work, ssp, plain, fmus
+    config = work / "scenario.toml"
+    config.write_text(f'[road]\nclass = "A-B"\n[run]\ntime_step = {H!r}\n')
+    assert resolve_scenario(str(config), "teesta") == reference["scenario"]
+    exe = shutil.which("vbi-cosim", path=str(Path(sys.executable).parent)) or \
+        shutil.which("vbi-cosim")
+    ssps = []
+    for name, extra in (("system.ssp", []), ("system-outputs.ssp", ["--system-outputs"])):
+        done = subprocess.run([exe, "export-ssp", "--config", str(config), "--out",
+                               str(work / name), *extra], capture_output=True, text=True,
+                              timeout=600)
+        assert done.returncode == 0, done.stderr
+        ssps.append(work / name)
+    yield work, *ssps
     shutil.rmtree(work, ignore_errors=True)
 
 
@@ -181,14 +204,19 @@ def _need(module, dist):
 
 def test_libcosimpy(reference, exported):
     _need("libcosimpy", "libcosimpy")
-    work, _, plain, _ = exported
-    _check_row(hosts.run_libcosim(plain, H, reference["n"], work / "libcosim"), reference)
+    work, ssp, _ = exported
+    _check_row(hosts.run_libcosim(ssp, H, reference["n"], work / "libcosim"), reference)
 
 
 def test_fmpy_ssp(reference, exported):
     _need("fmpy.ssp.simulation", "fmpy")
-    work, ssp, _, _ = exported
+    work, ssp, _ = exported
     _check_row(hosts.run_fmpy_ssp(ssp, H, reference["n"], work / "fmpy-ssp"), reference)
+
+
+def test_our_master_run_ssp(reference, exported):
+    work, ssp, _ = exported
+    _check_row(hosts.run_our_master(ssp, H, reference["n"], work / "run-ssp"), reference)
 
 
 def _need_ecos():
@@ -205,15 +233,15 @@ ECOS_OFF = ("ecos 0.7.2 runs the scenario (its road is applied) but its contact-
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=ECOS_OFF)
 def test_ecospy_library(reference, exported):
     _need_ecos()
-    work, _, plain, _ = exported
-    _check_row(hosts.run_ecospy(plain, H, reference["n"], work / "ecospy"), reference)
+    work, ssp, _ = exported
+    _check_row(hosts.run_ecospy(ssp, H, reference["n"], work / "ecospy"), reference)
 
 
 def test_fmucontainer_from_the_ssp_run_by_fmpy(reference, exported):
     _need("fmu_manipulation_toolbox", "fmu-manipulation-toolbox")
-    work, ssp, _, _ = exported
-    _check_row(hosts.run_container_ssp(ssp, H, reference["n"], work / "container-ssp"),
-               reference)
+    work, _, with_outputs = exported
+    _check_row(hosts.run_container_ssp(with_outputs, H, reference["n"],
+                                       work / "container-ssp"), reference)
 
 
 def test_fmucontainer_from_the_fmus_with_start_values_run_by_fmpy(built, reference,
@@ -221,10 +249,10 @@ def test_fmucontainer_from_the_fmus_with_start_values_run_by_fmpy(built, referen
     """The toolbox's own description format, with the scenario's values as START
     rules: the container host is given the scenario explicitly."""
     _need("fmu_manipulation_toolbox", "fmu-manipulation-toolbox")
-    from vbi_cosim.fmus.interface import scenario_parameters
-    work, _, _, _ = exported
-    run = hosts.run_container_csv(built, scenario_parameters(reference["scenario"]), H,
-                                  reference["n"], work / "container-csv")
+    work, _, _ = exported
+    fmus, parameters, connections = _plan_fmus(reference["scenario"])
+    run = hosts.run_container_csv(fmus, parameters, connections, H, reference["n"],
+                                  work / "container-csv")
     _check_row(run, reference)
 
 
@@ -232,22 +260,25 @@ def test_fmucontainer_from_the_fmus_with_start_values_run_by_fmpy(built, referen
 
 @pytest.fixture(scope="module")
 def linked(reference, exported):
-    """Copies of the exported FMUs made loadable by native hosts, and their SSP."""
-    from vbi_cosim.fmus.native_host import link_libpython
+    """The SSP of ``export-ssp --native-host`` (FMUs made loadable by native
+    hosts) and its FMUs {model identifier: path}, extracted."""
+    import zipfile
     from vbi_cosim.fmus.ssp_export import write_ssp
-    work, _, _, exported_fmus = exported
+    work, _, _ = exported
     folder = work / "linked"
     folder.mkdir()
+    try:
+        ssp = write_ssp(folder / "system.ssp", reference["scenario"], native_host=True)
+    except RuntimeError as why:             # a static-build Python, no patchelf
+        pytest.skip(str(why))
     fmus = {}
-    for model, path in exported_fmus.items():
-        fmus[model] = folder / path.name
-        shutil.copy2(path, fmus[model])
-        try:
-            link_libpython(fmus[model])
-        except RuntimeError as why:         # a static-build Python, no patchelf
-            pytest.skip(str(why))
-    return fmus, write_ssp(folder / "system.ssp", reference["scenario"], fmus,
-                           system_outputs=False)          # for the ecos command line
+    with zipfile.ZipFile(ssp) as z:
+        for name in z.namelist():
+            if name.endswith(".fmu"):
+                path = folder / Path(name).name
+                path.write_bytes(z.read(name))
+                fmus[path.stem.split("_")[0]] = path
+    return fmus, ssp
 
 
 def _truth_of_the_applied_road(run, reference):
@@ -265,7 +296,7 @@ def _truth_of_the_applied_road(run, reference):
 def ecos_cli_run(reference, linked, exported):
     """One run of the ecos command line on the SSP of the linked FMUs."""
     _need_ecos()
-    work, _, _, _ = exported
+    work, _, _ = exported
     return hosts.run_ecos_cli(linked[1], H, reference["n"], work / "ecos-cli")
 
 
@@ -293,7 +324,7 @@ def test_a_python_host_still_runs_the_linked_fmus_with_its_own_libpython(
     the library this interpreter already loaded, so one libpython is mapped, and
     the numbers are right for the road it ran."""
     import sysconfig
-    work, _, _, _ = exported
+    work, _, _ = exported
     run = hosts.run_fmpy_ssp(linked[1], H, reference["n"], work / "fmpy-ssp-linked")
     mapped = {line.split()[-1] for line in open("/proc/self/maps") if "libpython" in line}
     own = (sysconfig.get_config_var("LIBDIR") + "/" + sysconfig.get_config_var("INSTSONAME"))
@@ -345,17 +376,17 @@ def test_link_libpython_refuses_a_static_build_and_says_what_is_missing(built, t
     assert fmu.read_bytes() == before
 
 
-def test_fmpy_driving_the_three_fmus(built, reference, exported):
+def test_fmpy_driving_the_three_fmus(reference, exported):
     """fmpy as a user's script uses it: three FMU2Slave objects, the scenario's
     values set as parameters, a Jacobi loop (the runner's docstring)."""
-    from vbi_cosim.fmus.interface import scenario_parameters
-    work, _, _, _ = exported
-    run = hosts.run_fmpy_system(built, scenario_parameters(reference["scenario"]), H,
-                                reference["n"], work / "fmpy-system")
+    work, _, _ = exported
+    fmus, parameters, connections = _plan_fmus(reference["scenario"])
+    run = hosts.run_fmpy_components(fmus, parameters, connections, hosts.SIGNALS, H,
+                                    reference["n"], work / "fmpy-system")
     _check_row(run, reference)
 
 
-def test_input_timing_over_a_sharp_bump_in_fmpy(built, tmp_path):
+def test_input_timing_over_a_sharp_bump_in_fmpy(tmp_path):
     """What a Jacobi host sees against the continuous (monolithic) reference: a
     20 mm x 0.5 m cosine bump at x = 2 m on the span, 5 m approach, h = 1 ms,
     fmpy driving the three FMUs. The inputs set before doStep(t, h) act over that
@@ -365,7 +396,6 @@ def test_input_timing_over_a_sharp_bump_in_fmpy(built, tmp_path):
     that is a deviation of 11.5 % of the peak (5.8 % per step); the peak itself
     moves by < 0.02 %. Measured, same bump: 5.8 % at h = 0.5 ms; substeps = 4
     changes nothing (the lag is in the inputs, not in the integration)."""
-    from vbi_cosim.fmus.interface import scenario_parameters
     from vbi_cosim.core.presets import teesta
     x = np.arange(-12.0, 70.0, 0.01)
     bump = np.where(np.abs(x - 2.0) < 0.25, 0.01 * (1 + np.cos(2 * np.pi * (x - 2.0) / 0.5)),
@@ -379,7 +409,9 @@ def test_input_timing_over_a_sharp_bump_in_fmpy(built, tmp_path):
                             run=dataclasses.replace(s.run, time_step=0.001))
     n = 450                                   # the rear axle is past the bump
     mono = np.asarray(_monolithic(s)["front_force"])[:n + 1]
-    run = hosts.run_fmpy_system(built, scenario_parameters(s), 0.001, n, tmp_path / "fmpy")
+    fmus, parameters, connections = _plan_fmus(s)
+    run = hosts.run_fmpy_components(fmus, parameters, connections, hosts.SIGNALS, 0.001, n,
+                                    tmp_path / "fmpy")
     host, peak = run.signals["front"], np.abs(mono).max()
     dev = {lag: np.abs(host[lag:] - mono[1:n + 1 - lag]).max() / peak for lag in range(4)}
     print("front contact force, max deviation / peak by lag [steps]:", dev,
@@ -452,8 +484,7 @@ def five_axle_smooth_reference(five_axle_ssp, tmp_path_factory):
     scenario = five_axle_ssp[0]
     smooth = dataclasses.replace(scenario, road=dataclasses.replace(scenario.road,
                                                                     road_class="none"))
-    ssp = write_ssp(tmp_path_factory.mktemp("eu5-smooth") / "eu5.ssp", smooth,
-                    system_outputs=False)
+    ssp = write_ssp(tmp_path_factory.mktemp("eu5-smooth") / "eu5.ssp", smooth)
     return _five_axle_reference(smooth, ssp)
 
 

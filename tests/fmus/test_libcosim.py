@@ -10,14 +10,13 @@ STEP = 2e-3
 @pytest.fixture(scope="module")
 def libcosim_run(built, tmp_path_factory):
     from vbi_cosim.core.presets import teesta
-    from vbi_cosim.fmus.interface import crossing_time
-    from vbi_cosim.fmus.libcosim_run import run_ssp
+    from vbi_cosim.fmus.system_plan import crossing_time
+    from libcosim_run import run_ssp
     from vbi_cosim.fmus.ssp_export import write_ssp
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     log_output_level(CosimLogLevel.WARNING)
     scenario = teesta()
-    ssp = write_ssp(tmp_path_factory.mktemp("ssp") / "system.ssp", scenario, built,
-                    system_outputs=False)  # libcosim refuses connections to the system
+    ssp = write_ssp(tmp_path_factory.mktemp("ssp") / "system.ssp", scenario)
     return scenario, run_ssp(ssp, STEP, crossing_time(scenario))
 
 
@@ -43,7 +42,7 @@ def test_libcosim_midspan_deflection_near_the_static_value(libcosim_run):
     peak = -r["midspan_deflection"].min()
     assert 0.9 * static < peak < 1.3 * static
     np.testing.assert_allclose(r["t"][-1], round(r["t"][-1] / STEP) * STEP)
-    for name, w in zip(("front_contact_force", "rear_contact_force"), loads):
+    for name, w in zip(("axle1_contact_force", "axle2_contact_force"), loads):
         f = r[name]
         assert np.all(f > 0)                              # wheels stay on the deck
         assert np.max(np.abs(f / w - 1)) < 0.2
@@ -61,8 +60,8 @@ def test_libcosim_agrees_with_the_monolithic_solver_within_0_1_percent(libcosim_
     s = replace(scenario, run=replace(scenario.run, time_step=STEP))
     m = simulate_vbi(crossing(s))
     pairs = (("midspan_displacement", "midspan_deflection", min),
-             ("front_force", "front_contact_force", max),
-             ("rear_force", "rear_contact_force", max))
+             ("front_force", "axle1_contact_force", max),
+             ("rear_force", "axle2_contact_force", max))
     for mono, co, peak in pairs:
         a, b = peak(m[mono]), peak(r[co])
         assert abs(b / a - 1) < 1e-3, (co, a, b)
@@ -81,7 +80,7 @@ def test_libcosim_runs_the_five_axle_truck_as_our_master_does(five_axle_ssp):
     the other side of the sample."""
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from vbi_cosim.fmus import system_plan
-    from vbi_cosim.fmus.libcosim_run import run_ssp
+    from libcosim_run import run_ssp
     from vbi_cosim.master.vbi import simulate
     log_output_level(CosimLogLevel.WARNING)
     s, ssp = five_axle_ssp

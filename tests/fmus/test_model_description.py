@@ -115,3 +115,38 @@ def test_start_values_are_the_teesta_preset():
             if pname in ("initial_front_axle_position", "unilateral_contact"):
                 continue
             assert interface.variable(model, pname).start == pytest.approx(value), pname
+
+
+PUBLISHED = {
+    "HalfCarVehicle": (
+        "body_mass pitch_inertia front_axle_mass rear_axle_mass front_suspension_stiffness "
+        "rear_suspension_stiffness front_suspension_damping rear_suspension_damping "
+        "front_tyre_stiffness rear_tyre_stiffness front_axle_distance rear_axle_distance "
+        "speed initial_front_axle_position beta gamma substeps front_deck_deflection "
+        "rear_deck_deflection front_road_elevation rear_road_elevation front_axle_position "
+        "rear_axle_position front_contact_force rear_contact_force y_s theta y_t1 y_t2 "
+        "body_acceleration unilateral_contact"),
+    "ModalBridge": (
+        "span flexural_rigidity mass_per_length damping_ratio elements modes "
+        "condense_rotations beta gamma substeps front_axle_position rear_axle_position "
+        "front_contact_force rear_contact_force front_deflection rear_deflection "
+        "midspan_deflection"),
+    "RoadProfile": (
+        "road_class seed approach wavenumber_min wavenumber_max sample_spacing profile "
+        "front_axle_position rear_axle_position front_elevation rear_elevation"),
+}
+"""The default FMUs' variables as published (other tools use these names), in
+value-reference order."""
+
+
+@pytest.mark.parametrize("model", interface.FMU_NAMES)
+def test_the_default_fmus_keep_their_published_names_and_value_references(fmus, model):
+    """The generated interface of each default FMU (one generator with the
+    layout builds) is the published one, value references included."""
+    md = _md(fmus[model])
+    got = [(sv.get("name"), int(sv.get("valueReference"))) for sv in md.find("ModelVariables")]
+    assert [name for name, _ in got] == PUBLISHED[model].split()
+    assert [vr for _, vr in got] == list(range(len(got)))
+    rear = interface.variable(interface.VEHICLE, "rear_axle_distance")
+    assert rear.start == 1.5 and interface.variable(interface.VEHICLE,
+                                                    "unilateral_contact").start is False

@@ -66,33 +66,50 @@ def test_stop_time_is_a_whole_number_of_steps():
     assert stop_time_on_grid(0.3, 0.1) == 3 * 0.1       # 0.3 / 0.1 = 2.9999999999999996
 
 
-def test_the_ssd_stop_time_and_system_outputs(exported):
-    sc = rough_scenario()
-    with zipfile.ZipFile(exported) as z:
+def _system(ssp):
+    with zipfile.ZipFile(ssp) as z:
         root = ElementTree.fromstring(z.read("SystemStructure.ssd"))
+    return root, root.find(f"{SSD}System")
+
+
+def test_the_ssd_stop_time_and_no_system_outputs_by_default(exported):
+    sc = rough_scenario()
+    root, system = _system(exported)
     stop = float(root.find(f"{SSD}DefaultExperiment").get("stopTime"))
     crossing = (sc.road.approach + sc.bridge.span + sc.vehicle.wheelbase) / sc.run.speed
     n = stop / sc.run.time_step
     assert abs(n - round(n)) < 1e-9 and crossing <= stop < crossing + sc.run.time_step
-    system = root.find(f"{SSD}System")
+    assert system.find(f"{SSD}Connectors") is None       # libcosim and ecos refuse them
+    assert all(c.get("endElement") for c in system.find(f"{SSD}Connections"))
+
+
+def test_system_outputs_on_request_carry_the_result_wheel_names(tmp_path, cache,
+                                                                monkeypatch):
+    monkeypatch.setenv("VBI_COSIM_FMU_CACHE", str(cache))
+    _, system = _system(write_ssp(tmp_path / "out.ssp", rough_scenario(),
+                                  system_outputs=True))
     outputs = {c.get("name"): c.get("kind") for c in system.find(f"{SSD}Connectors")}
     assert outputs == {"midspan_deflection": "output", "front_contact_force": "output",
                        "rear_contact_force": "output"}
-    to_system = {(c.get("startElement"), c.get("startConnector"))
+    to_system = {(c.get("startElement"), c.get("startConnector"), c.get("endConnector"))
                  for c in system.find(f"{SSD}Connections") if c.get("endElement") is None}
-    assert to_system == {("bridge", "midspan_deflection"),
-                         ("vehicle", "front_contact_force"), ("vehicle", "rear_contact_force")}
+    assert to_system == {("bridge", "midspan_deflection", "midspan_deflection"),
+                         ("vehicle", "axle1_contact_force", "front_contact_force"),
+                         ("vehicle", "axle2_contact_force", "rear_contact_force")}
 
 
 def test_the_packed_fmus_carry_the_scenario_as_start_values(exported, tmp_path):
     from fmpy import read_model_description
+    from vbi_cosim.fmus import system_plan
     folder = _unpack(exported, tmp_path)
     sc = rough_scenario()
-    expected = interface.scenario_parameters(sc)
-    for component, model in interface.COMPONENTS.items():
-        md = read_model_description(str(folder / "resources" / f"{model}.fmu"))
+    parts = system_plan.plan(sc, roughness_from="fmu").parts
+    assert [p.name for p in parts] == ["vehicle", "bridge", "road"]
+    for part in parts:
+        md = read_model_description(str(folder / "resources" /
+                                        f"{part.spec.model}_{part.name}.fmu"))
         starts = {v.name: v.start for v in md.modelVariables if v.causality == "parameter"}
-        for name, value in expected[component].items():
+        for name, value in part.parameters.items():
             text = starts[name]
             if isinstance(value, bool):
                 assert text == ("true" if value else "false"), name
@@ -104,38 +121,33 @@ def test_the_packed_fmus_carry_the_scenario_as_start_values(exported, tmp_path):
 
 def test_a_host_that_ignores_the_ssd_still_runs_the_scenario(exported, tmp_path):
     """fmpy runs each packed FMU with no parameter set: the road FMU gives the
-    scenario's profile, the vehicle moves at the scenario's speed from its start."""
+    scenario's profile, the vehicle moves at the scenario's speed from its start,
+    the bridge is the scenario's (its packed definition)."""
+    import json
     from fmpy import simulate_fmu
     folder = _unpack(exported, tmp_path)
     sc = rough_scenario()
-    vehicle = simulate_fmu(str(folder / "resources" / "HalfCarVehicle.fmu"), stop_time=0.1,
-                           step_size=1e-3, output=["front_axle_position"])
-    assert vehicle["front_axle_position"][-1] == pytest.approx(
+    vehicle = simulate_fmu(str(folder / "resources" / "PlanarVehicle_vehicle.fmu"),
+                           stop_time=0.1, step_size=1e-3, output=["axle1_position"])
+    assert vehicle["axle1_position"][-1] == pytest.approx(
         -sc.road.approach + sc.run.speed * 0.1, rel=1e-12)
-    road = simulate_fmu(str(folder / "resources" / "RoadProfile.fmu"), stop_time=0.002,
-                        step_size=1e-3, output=["front_elevation"],
-                        start_values={"front_axle_position": 12.34})
+    road = simulate_fmu(str(folder / "resources" / "RoadProfile_road.fmu"), stop_time=0.002,
+                        step_size=1e-3, output=["p1_elevation"],
+                        start_values={"p1_position": 12.34})
     truth = road_profile(sc.road).elevation(np.array([12.34]))[0]
     assert truth != 0.0
-    assert road["front_elevation"][-1] == truth
-    bridge = interface.start_values(sc)[interface.BRIDGE]
-    assert bridge == {"span": 40.0}
+    assert road["p1_elevation"][-1] == truth
+    with zipfile.ZipFile(folder / "resources" / "ModalBridge_bridge.fmu") as z:
+        bridge = json.loads(z.read(f"resources/{interface.BRIDGE_RESOURCE}"))
+    assert bridge["span"] == 40.0
 
 
-def test_same_inputs_same_archives_and_the_default_scenario_packs_its_cached_fmus(
-        cache, tmp_path, monkeypatch):
+def test_same_inputs_same_archives_and_reproducible_default_fmus(cache, tmp_path,
+                                                                 monkeypatch):
     monkeypatch.setenv("VBI_COSIM_FMU_CACHE", str(cache))
     a = write_ssp(tmp_path / "a.ssp", presets.teesta())
     b = write_ssp(tmp_path / "b.ssp", presets.teesta())
     assert a.read_bytes() == b.read_bytes()
-    # the preset differs from the FMUs' start values only in its tyre contact (the
-    # package's default, unilateral; the HalfCarVehicle's start is linear)
-    changed = interface.start_values(presets.teesta())
-    assert changed == {interface.VEHICLE: {"unilateral_contact": True}}
-    scenario_fmus = ensure_fmus(start_values=changed)
-    with zipfile.ZipFile(a) as z:
-        for model, path in scenario_fmus.items():
-            assert z.read(f"resources/{model}.fmu") == path.read_bytes(), model
     defaults = ensure_fmus()                       # what build-fmus gives
     guids = {m: _guid(p) for m, p in defaults.items()}
     assert len(set(guids.values())) == 3

@@ -19,7 +19,7 @@ EXE = shutil.which("vbi-cosim")
 
 @pytest.fixture(scope="module")
 def ssp(built, tmp_path_factory):
-    return write_ssp(tmp_path_factory.mktemp("ssp") / "system.ssp", presets.teesta(), built)
+    return write_ssp(tmp_path_factory.mktemp("ssp") / "system.ssp", presets.teesta())
 
 
 def _child_env(tmp):

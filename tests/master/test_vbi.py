@@ -123,7 +123,7 @@ def test_run_ssp_command_matches_scripted_system(fmu_dir, tmp_path):
     r = simulate(s, coupling="jacobi", step=H, roughness_from="fmu", fmu_dir=fmu_dir)
     assert np.allclose(data["t_s"], r.t, rtol=0, atol=1e-12)
     assert np.array_equal(data["bridgemidspan_deflection_m"], r["midspan_displacement"])
-    assert np.array_equal(data["vehiclefront_contact_force_N"], r["front_force"])
+    assert np.array_equal(data["vehicleaxle1_contact_force_N"], r["front_force"])
 
 
 def test_bad_input_messages(tmp_path):
@@ -140,11 +140,11 @@ def test_scenario_refused_by_an_fmu_is_bad_input(monkeypatch, no_leaks):
     """An FMU that refuses its parameters in initialisation: one ValueError that
     quotes its log line (the CLI's exit 2), not a CosimError traceback."""
     import vbi_cosim.master.vbi.cosim as cosim
-    build = cosim.build_system
-    monkeypatch.setattr(cosim, "build_system", lambda *a, **k: build(*a, **k).with_parameters(
-        "vehicle", body_mass=-1.0))
+    build = cosim.general_system
+    monkeypatch.setattr(cosim, "general_system", lambda *a, **k: build(*a, **k).with_parameters(
+        "vehicle", body1_mass=-1.0))
     with pytest.raises(ValueError, match="^the co-simulation could not start: vehicle: "
-                                         "fmi2ExitInitializationMode failed at t = 0 s .*body_mass"):
+                                         "fmi2ExitInitializationMode failed at t = 0 s .*body1_mass"):
         cosim.simulate(scenario(), coupling="jacobi", slaves="in-process")
 
 
