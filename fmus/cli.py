@@ -6,10 +6,15 @@ import sys
 
 
 def register_build(sub) -> None:
-    p = sub.add_parser("build-fmus", help="build the three VBI FMUs",
-                       description="Build HalfCarVehicle, ModalBridge and RoadProfile FMUs "
-                                   "(pythonfmu, vbi_cosim packed inside); skipped when "
-                                   "the sources are unchanged.")
+    p = sub.add_parser("build-fmus", help="build the default VBI FMUs (published names)",
+                       description="Build the default FMUs HalfCarVehicle, ModalBridge "
+                                   "(the simple span) and RoadProfile, with their published "
+                                   "front/rear variable names, for other tools (pythonfmu, "
+                                   "the physics core packed inside); skipped when the "
+                                   "sources are unchanged. export-ssp and simulate --method "
+                                   "cosim build the FMUs of their scenario (a PlanarVehicle "
+                                   "per vehicle, a ModalBridge of its bridge, a RoadProfile "
+                                   "per lane) themselves.")
     p.add_argument("--out", metavar="DIR",
                    help="output folder (default: a per-user cache folder, printed)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")

@@ -1,4 +1,5 @@
-"""The interface of the VBI FMUs: one source of truth for names and wiring.
+"""The interface of the four VBI FMUs (HalfCarVehicle, PlanarVehicle, ModalBridge,
+RoadProfile): one source of truth for names and wiring.
 
 Every FMU's variables are generated here from its build-time layout:
 :func:`planar_vehicle_variables`, :func:`bridge_variables`, :func:`road_variables`
@@ -7,9 +8,9 @@ HalfCarVehicle is the PlanarVehicle interface under the names of
 :data:`HALF_CAR_NAMES`). The FMU classes register their variables from them, the
 system plan and the SSP export take their connectors and connections from them,
 and the master imports the names from here. Units are SI; sign convention of
-``physics-notes.md``: displacements positive up, pitch positive nose-up, contact
-forces positive pushing the deck down, axle positions measured along the road from
-the bridge's left support.
+``docs/physics.md``, section 2: displacements positive up, pitch positive nose-up,
+contact forces positive pushing the deck down, axle positions measured along the
+road from the bridge's left support.
 
 Dependencies (``depends``) are the *inputs* an output depends on algebraically at
 one communication point (FMI 2.0 ModelStructure/Outputs): the contact forces on
