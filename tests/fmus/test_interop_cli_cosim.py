@@ -76,7 +76,7 @@ def test_missing_fmus_are_built_once_into_the_cache_and_it_says_where(tmp_path):
     cache = tmp_path / "empty-cache"
     first = run([*COSIM, "--out", str(tmp_path / "a")], tmp_path, cache)
     assert first.returncode == 0, first.stderr
-    fmus = sorted(cache.glob("specs/*/*.fmu"))       # one folder per FMU digest
+    fmus = sorted(cache.glob("specs/*/*.fmu"), key=lambda p: p.name)  # a folder per digest
     assert [p.name for p in fmus] == ["ModalBridge_2.fmu", "PlanarVehicle_2.fmu"]
     assert first.stderr.count(BUILDING) == len(fmus), first.stderr
     assert str(cache) in first.stderr
