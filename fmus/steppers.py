@@ -133,21 +133,24 @@ class VehicleStepper(_Holder):
 
     def _inputs(self, y_contact, v_contact):
         y = np.asarray(y_contact, dtype=float)
-        yd = np.zeros_like(y) if v_contact is None else np.asarray(v_contact, dtype=float)
+        yd = self._at_rest if v_contact is None else np.asarray(v_contact, dtype=float)
         return np.concatenate([y, yd])
 
     def start(self, y_contact, v_contact=None) -> None:
         """At rest in static equilibrium on the t0 inputs, every wheel on the road."""
-        w = self._inputs(y_contact, v_contact)
         n = self.model.n_wheels
+        self._at_rest = np.zeros(n)
+        w = self._inputs(y_contact, v_contact)
         self.x = _pack(self.system.initial_state(w[:n], w[n:]))
         self.active = np.ones(n, dtype=bool)
         self.lift_offs = 0
         self._w = w
+        self._forces = None
 
     def step(self, y_contact, v_contact=None) -> None:
         """One step of dt to the inputs given (the values at its end)."""
         w = self._inputs(y_contact, v_contact)
+        self._forces = None
         if not self.unilateral:
             self._advance(w)
         elif self.active.all() and not self._pulls(trial := self._A @ self.x + self._B @ w, w):
@@ -157,8 +160,12 @@ class VehicleStepper(_Holder):
         self._w = w
 
     def _pulls(self, x, w) -> bool:
-        """Whether a wheel would pull (force below -tolerance) in the state x."""
-        return bool(np.any(self._F0 + self._Fx @ x + self._Fy @ w < -self._tolerance))
+        """Whether a wheel would pull (force below -tolerance) in the state x; the
+        forces are kept for :meth:`contact_forces` at the same inputs (what the
+        outputs of the step need), so the check costs one comparison."""
+        force = self._F0 + self._Fx @ x + self._Fy @ w
+        self._forces = (w.tobytes(), force)
+        return bool((force < -self._tolerance).any())
 
     def _located_step(self, w) -> None:
         nw, dt = self.model.n_wheels, self._dt
@@ -168,13 +175,18 @@ class VehicleStepper(_Holder):
             self._contacts, (now.u, now.v, now.a), 0.0, dt, (w[:nw], w[nw:]), self.active,
             self._tolerance, unilateral_module.MIN_SUBSTEP * dt)
         self.x = np.concatenate(state)
+        self._forces = None                    # a pull check's forces are not this state's
         self.active = np.asarray(active, dtype=bool)
         self.lift_offs += sum(kind == "lift-off" for _, _, kind in events)
 
     def contact_forces(self, y_contact, v_contact=None) -> np.ndarray:
         """F [N], + pushing the deck down, for the current state and inputs; 0 for
         an airborne wheel."""
-        force = self._F0 + self._Fx @ self.x + self._Fy @ self._inputs(y_contact, v_contact)
+        w = self._inputs(y_contact, v_contact)
+        kept = self._forces
+        if kept is not None and kept[0] == w.tobytes():
+            return kept[1]                     # the pull check's, same state and inputs
+        force = self._F0 + self._Fx @ self.x + self._Fy @ w
         return force if self.active.all() else np.where(self.active, force, 0.0)
 
     def save(self) -> tuple:
@@ -187,6 +199,7 @@ class VehicleStepper(_Holder):
         self.set_dt(dt)
         self.x, self.active, self._w = x.copy(), active.copy(), w.copy()
         self.lift_offs = lift_offs
+        self._forces = None
 
 
 class ShapeCache:
@@ -194,8 +207,9 @@ class ShapeCache:
 
     Any ``ModalBasis`` (equal elements, the non-uniform nodes of a girder,
     imported modes): the basis's own Hermite interpolation of its nodal vectors
-    (``beam.hermite_interpolate``), evaluated once per new tuple of points, which
-    serves both the modal load and the deflection outputs of a step."""
+    (``beam.hermite_interpolate``, given the tuple of points: its scalar path for
+    a few points), evaluated once per new tuple of points, which serves both the
+    modal load and the deflection outputs of a step."""
 
     def __init__(self, basis: ModalBasis):
         self.basis = basis
@@ -206,11 +220,7 @@ class ShapeCache:
         """(len(points), N) mode shapes at the points (floats) [1/sqrt(kg)]; zero
         off the deck."""
         if points != self._key:
-            span = self.basis.span
-            if all(x < 0.0 or x > span for x in points):   # all off the deck: zero,
-                self._value = np.zeros((len(points), self.basis.n_modes))  # no call
-            else:
-                self._value = self.basis.shapes(np.array(points, dtype=float))
+            self._value = self.basis.shapes(points)     # a tuple: the scalar path
             self._key = points
         return self._value
 

@@ -5,6 +5,7 @@ order is [w_0, w'_0, w_1, w'_1, ...]; w is positive upward.
 """
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,7 +15,7 @@ from .params import Bridge
 
 __all__ = ["BeamMesh", "assemble", "assemble_mesh", "condense_rotations",
            "element_coordinates", "element_matrices", "free_dofs", "hermite",
-           "hermite_interpolate", "mesh", "section_at",
+           "hermite_functions", "hermite_interpolate", "mesh", "section_at",
            "simply_supported_dofs"]
 
 
@@ -176,22 +177,29 @@ def hermite(xi: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
     """Hermite shape functions and their x-derivatives at local coordinates xi in
     [0, 1] of an element of the given length (a number or an array broadcast with
     xi); each xi.shape + (4,)."""
-    xi = np.asarray(xi, dtype=float)
-    # filled column by column from the powers computed once: the co-simulation
-    # calls this for two points per step, where np.stack's overhead dominated
+    return hermite_functions(xi, length, False), hermite_functions(xi, length, True)
+
+
+def _hermite_columns(xi, length, derivative: bool) -> tuple:
+    """The four shape functions (or x-derivatives) at xi, as four values of the
+    type of xi: the one set of expressions for arrays and for Python floats."""
     x2 = xi * xi
+    if derivative:
+        return ((6.0 * x2 - 6.0 * xi) / length, 1.0 - 4.0 * xi + 3.0 * x2,
+                (6.0 * xi - 6.0 * x2) / length, 3.0 * x2 - 2.0 * xi)
     x3 = x2 * xi
-    n = np.empty(xi.shape + (4,))
-    dn = np.empty(xi.shape + (4,))
-    n[..., 0] = 1.0 - 3.0 * x2 + 2.0 * x3
-    n[..., 1] = length * (xi - 2.0 * x2 + x3)
-    n[..., 2] = 3.0 * x2 - 2.0 * x3
-    n[..., 3] = length * (x3 - x2)
-    dn[..., 0] = (6.0 * x2 - 6.0 * xi) / length
-    dn[..., 1] = 1.0 - 4.0 * xi + 3.0 * x2
-    dn[..., 2] = (6.0 * xi - 6.0 * x2) / length
-    dn[..., 3] = 3.0 * x2 - 2.0 * xi
-    return n, dn
+    return (1.0 - 3.0 * x2 + 2.0 * x3, length * (xi - 2.0 * x2 + x3),
+            3.0 * x2 - 2.0 * x3, length * (x3 - x2))
+
+
+def hermite_functions(xi: np.ndarray, length: float, derivative: bool) -> np.ndarray:
+    """The Hermite shape functions at local coordinates xi (``derivative`` False)
+    or their x-derivatives (True), xi.shape + (4,); see :func:`hermite`."""
+    xi = np.asarray(xi, dtype=float)
+    f = np.empty(xi.shape + (4,))
+    for k, column in enumerate(_hermite_columns(xi, length, derivative)):
+        f[..., k] = column
+    return f
 
 
 def element_coordinates(x, span: float, elements: int, nodes=None):
@@ -200,25 +208,66 @@ def element_coordinates(x, span: float, elements: int, nodes=None):
     element length le. ``nodes`` None: equal elements of span / elements."""
     x = np.asarray(x, dtype=float)
     on = (x >= 0.0) & (x <= span)
-    xc = np.clip(x, 0.0, span)
+    # minimum/maximum rather than np.clip: the same values at a fraction of the
+    # call cost for the few points of a co-simulation step
+    xc = np.minimum(np.maximum(x, 0.0), span)
     if nodes is None:
         le = span / elements
         e = np.minimum((xc // le).astype(int), elements - 1)
         xi = xc / le - e
     else:
-        e = np.clip(np.searchsorted(nodes, xc, side="right") - 1, 0, elements - 1)
+        e = np.searchsorted(nodes, xc, side="right") - 1
+        e = np.minimum(np.maximum(e, 0), elements - 1)
         le = nodes[e + 1] - nodes[e]
         xi = (xc - nodes[e]) / le
     return on, e, xi, le
 
 
+def _point_coordinates(x: float, span: float, elements: int, nodes=None) -> tuple:
+    """``element_coordinates`` of one point given as a Python float, with the
+    same floating-point operations (bisect_right is searchsorted's side="right")."""
+    on = 0.0 <= x <= span
+    xc = min(max(x, 0.0), span)
+    if nodes is None:
+        le = span / elements
+        e = min(int(xc // le), elements - 1)
+        return on, e, xc / le - e, le
+    e = min(max(bisect.bisect_right(nodes, xc) - 1, 0), elements - 1)
+    le = float(nodes[e + 1] - nodes[e])
+    return on, e, (xc - float(nodes[e])) / le, le
+
+
+_ELEMENT_DOFS = np.arange(4)
+
+
 def hermite_interpolate(nodal: np.ndarray, x, span: float, elements: int, nodes=None,
-                derivative: bool = False) -> np.ndarray:
+                        derivative: bool = False) -> np.ndarray:
     """Hermite interpolation of nodal fields [w, w'] (2 (elements + 1), K) at points
-    x (or its x-derivative), shape x.shape + (K,); zero off the deck."""
+    x (or its x-derivative), shape x.shape + (K,); zero off the deck.
+
+    x given as a tuple of Python floats (the few contact points of a
+    co-simulation step) is located and its shape functions evaluated with
+    scalar arithmetic, the same operations as for an array (equal bit for bit),
+    at a fraction of the cost of array calls on a few points."""
+    if type(x) is tuple:
+        return _interpolate_points(nodal, x, span, elements, nodes, derivative)
     on, e, xi, le = element_coordinates(x, span, elements, nodes)
-    n, dn = hermite(xi, le)
-    f = dn if derivative else n
-    dofs = 2 * e[..., None] + np.arange(4)          # (..., 4)
+    f = hermite_functions(xi, le, derivative)
+    dofs = 2 * e[..., None] + _ELEMENT_DOFS          # (..., 4)
     values = np.einsum("...k,...kn->...n", f, nodal[dofs])
-    return np.where(on[..., None], values, 0.0)
+    return values if on.all() else np.where(on[..., None], values, 0.0)
+
+
+def _interpolate_points(nodal, points: tuple, span, elements, nodes, derivative):
+    f, dofs, off = [], [], []
+    for i, x in enumerate(points):
+        on, e, xi, le = _point_coordinates(float(x), span, elements, nodes)
+        f.append(_hermite_columns(xi, le, derivative))
+        dofs.append((2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3))
+        if not on:
+            off.append(i)
+    values = np.einsum("...k,...kn->...n", np.array(f, dtype=float).reshape(len(points), 4),
+                       nodal[np.array(dofs, dtype=np.intp).reshape(len(points), 4)])
+    if off:
+        values[off] = 0.0
+    return values

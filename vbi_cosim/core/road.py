@@ -86,18 +86,29 @@ class SampleGrid:
         end = x[0] + period if period is not None else x[-1] + 1.0
         self.x = np.append(x, end)
 
+    def wrap(self, x) -> np.ndarray:
+        """The points x [m] (any shape) brought into one period of a periodic
+        profile, [xs[0], xs[0] + period] (the end only where the modulo of a tiny
+        negative rounds to the period; that point carries the first sample), or x
+        itself for a measured profile."""
+        x = np.asarray(x, dtype=float)
+        if self.period is None:
+            return x
+        x0 = self.x[0]
+        return np.mod(x, self.period) if x0 == 0.0 else x0 + np.mod(x - x0, self.period)
+
     def locate(self, x) -> GridPoints:
         """The intervals of the points x [m] (any shape). A periodic profile takes x
         modulo its period from its first sample; a measured one clamps x to its
         samples (the offset is 0 outside)."""
         xs = self.x
-        x = np.asarray(x, dtype=float)
+        x = self.wrap(x)
         if self.period is not None:
-            x = xs[0] + np.mod(x - xs[0], self.period)
             x = np.where(x >= xs[-1], xs[0], x)    # mod of a tiny negative rounds to period
         else:
-            x = np.clip(x, xs[0], xs[-2])
-        i = np.clip(np.searchsorted(xs, x, side="right") - 1, 0, xs.size - 2)
+            x = np.minimum(np.maximum(x, xs[0]), xs[-2])
+        i = np.searchsorted(xs, x, side="right") - 1
+        i = np.minimum(np.maximum(i, 0), xs.size - 2)
         return GridPoints(i, xs[i + 1] - xs[i], x - xs[i])
 
     def extend(self, samples) -> np.ndarray:
@@ -150,8 +161,11 @@ class RoadProfile:
         return self.grid.extend(self.elevation_samples)
 
     def elevation(self, x) -> np.ndarray:
-        """r(x) [m], linear between samples (``interpolate``)."""
-        return interpolate(self._extended_samples, self.grid.locate(x))[0]
+        """r(x) [m], linear between samples: ``np.interp`` on the extended grid of
+        the wrapped points, the values of ``interpolate`` bit for bit (which is
+        ``np.interp``'s arithmetic for many profiles at once, with the slope)."""
+        grid = self.grid
+        return np.interp(grid.wrap(x), grid.x, self._extended_samples)
 
     def slope(self, x) -> np.ndarray:
         """dr/dx [-], piecewise constant between samples (``interpolate``)."""
