@@ -2,8 +2,9 @@
 
 Writes DIR/timeseries.csv (every output, units in the header) and
 DIR/summary.json (coupling, step, iteration statistics, success, message).
-Bad input, including an FMU that refuses its parameters before the time loop,
-prints one line and exits with status 2; a run that fails in the time loop
+Bad input, including an FMU that refuses its parameters before the time loop
+and an output folder that cannot be created or written (checked first),
+prints one line naming it and exits with status 2; a run that fails in the time loop
 writes what it has and exits with 1. Entry point of the group
 ``vbi_cosim.commands``; imports deferred.
 """
@@ -42,7 +43,59 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import contextlib
     import json
+    from pathlib import Path
+
+    iterative = {k: v for k, v in (("tolerance", args.tolerance),
+                                   ("max_iterations", args.max_iterations)) if v is not None}
+    if iterative and args.coupling != "iterative":
+        raise ValueError(f"--{next(iter(iterative)).replace('_', '-')} is an option of "
+                         f"--coupling iterative, not {args.coupling}")
+    out = Path(args.out)
+    created = writable_folder("--out", out)
+    try:
+        result, execution = _run(args, out, iterative)
+    except BaseException:
+        if created:
+            with contextlib.suppress(OSError):   # still empty: leave nothing behind
+                out.rmdir()
+        raise
+    summary = {"file": str(args.file), "success": result.success, "message": result.message,
+               **{k: v for k, v in result.info.items()}}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
+    it = result.info["iterations"]
+    print(f"{result.info['coupling']} co-simulation of {args.file}: "
+          f"{result.info['steps_taken']} steps of {result.info['step']:g} s, "
+          f"iterations mean {it['mean']:.2f} max {it['max']}, "
+          f"{result.info['wall_time_s']:.2f} s; wrote {out}/timeseries.csv, summary.json")
+    if not result.success:
+        print(f"run incomplete: {result.message}")
+        return 1
+    return 0
+
+
+def writable_folder(flag: str, path) -> bool:
+    """Create the folder ``path`` if missing and check that a file can be written
+    in it, before any work; ValueError naming ``flag`` and the path otherwise.
+    Returns whether it was created here."""
+    import os
+    import tempfile
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ValueError(f"{flag} {str(path)!r}: exists and is not a folder")
+    created = not os.path.exists(path)
+    try:
+        os.makedirs(path, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise ValueError(f"{flag} {str(path)!r}: cannot create or write this folder "
+                         f"({exc.strerror or exc})") from None
+    return created
+
+
+def _run(args, out, iterative: dict):
+    """Load the SSP, run it, write the time series into ``out``: (Result, Execution)."""
     import tempfile
     from pathlib import Path
 
@@ -51,14 +104,6 @@ def run(args) -> int:
     from vbi_cosim.master.observers import ProgressBar
     from vbi_cosim.master.ssp import load_ssp
 
-    iterative = {k: v for k, v in (("tolerance", args.tolerance),
-                                   ("max_iterations", args.max_iterations)) if v is not None}
-    if iterative and args.coupling != "iterative":
-        raise ValueError(f"--{next(iter(iterative)).replace('_', '-')} is an option of "
-                         f"--coupling iterative, not {args.coupling}")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {args.out!r}: exists and is not a folder")
     with tempfile.TemporaryDirectory(prefix="run-ssp-") as tmp:
         system = load_ssp(args.file, Path(tmp) / "ssp")
         options = dict(coupling=args.coupling, extrapolation=args.extrapolation,
@@ -73,17 +118,5 @@ def run(args) -> int:
             result = execution.run()
         except CosimError as exc:   # an FMU refused its setup: bad input, one line
             raise ValueError(str(exc).splitlines()[0]) from None
-        out.mkdir(parents=True, exist_ok=True)
         execution.recorder.to_csv(out / "timeseries.csv")
-    summary = {"file": str(args.file), "success": result.success, "message": result.message,
-               **{k: v for k, v in result.info.items()}}
-    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
-    it = result.info["iterations"]
-    print(f"{result.info['coupling']} co-simulation of {args.file}: "
-          f"{result.info['steps_taken']} steps of {result.info['step']:g} s, "
-          f"iterations mean {it['mean']:.2f} max {it['max']}, "
-          f"{result.info['wall_time_s']:.2f} s; wrote {out}/timeseries.csv, summary.json")
-    if not result.success:
-        print(f"run incomplete: {result.message}")
-        return 1
-    return 0
+    return result, execution

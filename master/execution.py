@@ -39,7 +39,8 @@ from vbi_cosim.master.algorithms import Algorithm, make_algorithm
 from vbi_cosim.master.errors import CosimError, TerminationRequest
 from vbi_cosim.master.model import ModelInfo, read_fmu_info
 from vbi_cosim.master.observers import Observer, TimeSeriesRecorder, build_result
-from vbi_cosim.master.slave import InProcessSlave, fmu_slave
+from vbi_cosim.master.fmu_slaves import fmu_slave
+from vbi_cosim.master.in_process import InProcessSlave
 from vbi_cosim.master.system import System
 from vbi_cosim.master.wiring import Wiring, check_connection
 
@@ -87,12 +88,16 @@ def check_parameters(component, info: ModelInfo) -> dict:
         raise ValueError(f"component {component.name!r}: {exc}") from None
 
 
-def default_experiment(system: System, infos) -> tuple[dict, dict]:
+def default_experiment(system: System, infos, given=()) -> tuple[dict, dict]:
     """startTime/stopTime/stepSize from the system (an SSP's DefaultExperiment)
-    or else from the FMUs' DefaultExperiment, and where each came from.
-    FMUs that declare different values for one key raise ValueError."""
+    or else from the FMUs' DefaultExperiment, and where each came from, for the
+    keys not in ``given`` (the caller's values win; the defaults of a given key
+    are not looked at). FMUs that declare different values for a key not given
+    raise ValueError."""
     values, sources = {}, {}
     for key in _EXPERIMENT:
+        if key in given:
+            continue
         if key in system.default_experiment:
             values[key] = float(system.default_experiment[key])
             sources[key] = "the system's DefaultExperiment"
@@ -155,8 +160,9 @@ class Execution:
             c.name: read_fmu_info(c.fmu) for c in system.components if runs_as_fmu(c, prefer)}
         self._parameters = {c.name: check_parameters(c, self.infos[c.name])
                             for c in system.components if c.name in self.infos}
-        de, sources = default_experiment(system, self.infos)
         given = {"startTime": start_time, "stopTime": stop_time, "stepSize": step}
+        de, sources = default_experiment(system, self.infos,
+                                         [k for k, v in given.items() if v is not None])
         missing = [key for key in ("stopTime", "stepSize") if given[key] is None and key not in de]
         if missing:
             raise ValueError(
@@ -249,7 +255,7 @@ class Execution:
             slave.enter_initialization()
         self.wiring = w = Wiring(slaves, self.system.connections, self.extrapolation,
                                  self.divergence_limit, self.divergence_factor,
-                                 self.divergence_floor)
+                                 self.divergence_floor, read=self._ports_read())
         # propagate connected values through feedthrough chains (one pass per component)
         try:
             for _ in range(len(slaves)):
@@ -270,6 +276,16 @@ class Execution:
         w.read_all(t0)
         w.accept()
         self.algorithm.prepare(w)
+
+    def _ports_read(self):
+        """What the observers read beside the connections: the union of their
+        ``ports``, or None (every output) if one of them reads everything."""
+        ports = []
+        for obs in self.observers:
+            if obs.ports is None:
+                return None
+            ports.extend(obs.ports)
+        return ports
 
     def time_at(self, n: int) -> float:
         """t_n = t0 + n h, and exactly the stop time for n = N."""

@@ -31,9 +31,9 @@ def order_of(name: str) -> int:
 class Extrapolator:
     """History of a vector of interface values, one entry per communication point.
 
-    The history is a preallocated (3, n) array, newest first; ``predict`` is a
-    fixed combination of its rows (same arithmetic, in the same order, as
-    ``sum(w_k y_k)`` over the Lagrange weights).
+    The history is a preallocated ring of three rows (a push writes one row);
+    ``predict`` is a fixed combination of the newest rows (same arithmetic, in
+    the same order, as ``sum(w_k y_k)`` over the Lagrange weights).
 
     Args:
         orders: extrapolation order (0, 1, 2) per component of the vector.
@@ -43,24 +43,33 @@ class Extrapolator:
         self.orders = np.asarray(orders, dtype=int)
         self._h = np.zeros((3, self.orders.size))
         self._count = 0
+        self._newest = 0          # the ring row of the newest point
         self._groups = [(int(p), self.orders == p) for p in np.unique(self.orders)]
         self._uniform = len(self._groups) <= 1
+
+    def _row(self, k: int) -> np.ndarray:
+        """The k-th newest point (k = 0, 1, 2), a view."""
+        return self._h[(self._newest - k) % 3]
 
     @property
     def history(self) -> list[np.ndarray]:
         """The recorded points, newest first (at most 3)."""
-        return [row.copy() for row in self._h[:self._count]]
+        return [self._row(k).copy() for k in range(self._count)]
 
     def push(self, values) -> None:
         """Record the values at the newest communication point."""
-        h = self._h
-        h[2] = h[1]
-        h[1] = h[0]
-        h[0] = values
+        self._newest = (self._newest + 1) % 3
+        self._h[self._newest] = values
+        self._count = min(self._count + 1, 3)
+
+    def push_from(self, source: np.ndarray, index: np.ndarray) -> None:
+        """``push(source[index])`` without the intermediate array."""
+        self._newest = (self._newest + 1) % 3
+        source.take(index, out=self._h[self._newest])
         self._count = min(self._count + 1, 3)
 
     def _combine(self, q: int, mask=None) -> np.ndarray:
-        rows = self._h if mask is None else self._h[:, mask]
+        rows = [self._row(k) if mask is None else self._row(k)[mask] for k in range(q + 1)]
         if q == 0:
             return rows[0].copy()
         w = _WEIGHTS[q]

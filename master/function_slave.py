@@ -66,11 +66,13 @@ class FunctionSlave(SlaveBase):
     def _exit_initialization(self):
         pass
 
-    def _set_typed(self, type, vrs, values):
-        self.set_real(vrs, values)
+    _TYPES = {"Real": "Real"}
 
-    def _get_typed(self, type, vrs):
-        return list(self.get_real(vrs))
+    def _call(self, function, fn, *args):
+        return fn(*args)
+
+    def _typed_function(self, verb, kind):
+        return self.set_real if verb == "Set" else (lambda vrs: list(self.get_real(vrs)))
 
     def set_real(self, vrs, values):
         for vr, v in zip(vrs, values):

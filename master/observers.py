@@ -3,7 +3,9 @@
 An observer is told when the run starts, after every macro step and when it
 ends; it may read ``execution.time``, ``execution.step_index`` and
 ``execution.wiring.outputs`` but never calls a slave. Observers never change
-the run.
+the run. The outputs an observer reads are those it names in ``ports``
+("component.variable"; None: every output): the master reads those and the
+connections' sources, nothing else.
 """
 from __future__ import annotations
 
@@ -17,7 +19,10 @@ from vbi_cosim.core.results import Result  # the one result type, shared with th
 
 
 class Observer:
-    """Base observer: all hooks do nothing."""
+    """Base observer: all hooks do nothing, it reads no output."""
+
+    #: the outputs this observer reads ("component.variable"); None: every output
+    ports: list | tuple | None = ()
 
     def started(self, execution) -> None:
         pass

@@ -76,7 +76,7 @@ def test_ctrl_c_leaves_nothing(ssp, tmp_path):
 
 
 def test_a_slave_removes_its_extraction_when_freed(built):
-    from vbi_cosim.master.slave import FmuSlave
+    from vbi_cosim.master.fmu_slaves import FmuSlave
     slave = FmuSlave(built["ModalBridge"], "bridge")
     folder = slave.unzip_dir
     assert (folder / "modelDescription.xml").is_file()
@@ -85,7 +85,7 @@ def test_a_slave_removes_its_extraction_when_freed(built):
 
 
 def test_a_folder_given_for_the_extraction_is_kept(built, tmp_path):
-    from vbi_cosim.master.slave import FmuSlave
+    from vbi_cosim.master.fmu_slaves import FmuSlave
     slave = FmuSlave(built["ModalBridge"], "bridge", unzip_dir=tmp_path / "mine")
     slave.free()
     assert (tmp_path / "mine" / "modelDescription.xml").is_file()

@@ -42,7 +42,7 @@ def strict_fmus(tmp_path_factory) -> dict[str, Path]:
 @pytest.fixture
 def no_leaks():
     """Asserts that a test leaves no slave instance alive."""
-    from vbi_cosim.master import live_instances
+    from vbi_cosim.master.diagnostics import live_instances
     assert live_instances() == []
     yield
     assert live_instances() == []

@@ -14,7 +14,7 @@ from vbi_cosim.master import fmpy_adapter, pythonfmu_adapter
 
 
 def test_fmpy_raw_functions_and_exception(strict_fmus, test_fmus, no_leaks):
-    from vbi_cosim.master.slave import FmuSlave, fmu_slave
+    from vbi_cosim.master.fmu_slaves import FmuSlave, fmu_slave
     with FmuSlave(test_fmus["cosim_test_mass"], "A") as slave:
         for name in ("fmi2DoStep", "fmi2GetReal", "fmi2SetReal", "fmi2GetBooleanStatus",
                      "fmi2GetRealStatus"):
@@ -35,7 +35,7 @@ def test_fmpy_raw_functions_and_exception(strict_fmus, test_fmus, no_leaks):
 
 
 def test_fmpy_status_queries_on_a_strict_fmu(strict_fmus, no_leaks):
-    from vbi_cosim.master.slave import fmu_slave
+    from vbi_cosim.master.fmu_slaves import fmu_slave
     with fmu_slave(strict_fmus["Strict2"], "A") as slave:
         slave.setup(0.0, 1.0)
         slave.set_parameters({"stop_at": 0.5})
@@ -67,7 +67,7 @@ def test_pythonfmu_answers_terminated_after_every_discard(test_fmus, no_leaks):
     discarded step (do_step returned False) a PythonFMU FMU says
     fmi2Terminated = true. If this test fails, PythonFMU changed and the
     adapter's rule must be revisited."""
-    from vbi_cosim.master.slave import FmuSlave
+    from vbi_cosim.master.fmu_slaves import FmuSlave
     with FmuSlave(test_fmus["cosim_test_failing"], "bad") as slave:
         slave.setup(0.0, 1.0)
         slave.set_parameters({"mode": 2, "fail_time": 0.1})

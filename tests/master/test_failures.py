@@ -66,7 +66,7 @@ def test_failure_stops_run_and_frees_everything(test_fmus, prefer, coupling, mod
     assert np.allclose(r.t, [0.0, 0.1, 0.2, 0.3][: len(r.t)]) and len(r.t) == 4
     assert np.isfinite(r["A.x"]).all()
     if prefer == "fmu":
-        from vbi_cosim.master import withheld_instances
+        from vbi_cosim.master.diagnostics import withheld_instances
         assert count_free["instantiate"] == 3
         if mode == 1:  # PythonFMU 0.7 after a Python exception: free withheld (segfaults)
             assert count_free["free"] == 2 and withheld_instances()[-1] == "bad"

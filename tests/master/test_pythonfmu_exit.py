@@ -12,7 +12,7 @@ import pytest
 
 CHILD = textwrap.dedent("""
     import sys
-    from vbi_cosim.master.slave import FmuSlave
+    from vbi_cosim.master.fmu_slaves import FmuSlave
     slave = FmuSlave(sys.argv[1], "mass")
     slave.free()
     print("done")

@@ -231,6 +231,27 @@ def test_explicit_values_win_over_the_default_experiment(strict_fmus):
     assert ex.experiment_source["stepSize"] == "given"
 
 
+def test_given_values_win_over_default_experiments_that_differ(strict_fmus, tmp_path):
+    """Two FMUs whose DefaultExperiments differ in step and stop time: the
+    caller's values are taken (the defaults are not compared); a key not given
+    is still taken from the FMUs, and refused while they differ."""
+    from vbi_cosim.master import Execution, System
+    other = strict_build.build("Strict2", tmp_path, "OtherDefaults", edit=lambda x: x.replace(
+        'stopTime="1" stepSize="0.1"', 'stopTime="2" stepSize="0.01"'))
+    system = System().add("A", strict_fmus["Strict2"]).add("B", other)
+    ex = Execution(system, step=0.001, stop_time=0.5, start_time=0.0)
+    assert (ex.h, ex.stop_time, ex.start_time, ex.n_steps) == (0.001, 0.5, 0.0, 500)
+    assert set(ex.experiment_source.values()) == {"given"}
+    r = Execution(system, step=0.05, stop_time=0.2).run()
+    assert r.success and np.array_equal(r.t, 0.05 * np.arange(5))      # t = t0 + n h
+    with pytest.raises(ValueError, match=r"^the FMUs' DefaultExperiment stopTime differ "
+                                         r"\(A: 1, B: 2\); give the stop time"):
+        Execution(system, step=0.05)
+    with pytest.raises(ValueError, match=r"^the FMUs' DefaultExperiment stepSize differ "
+                                         r"\(A: 0.1, B: 0.01\); give the step"):
+        Execution(system, stop_time=1.0)
+
+
 @pytest.mark.parametrize("edit,text", [
     (lambda x: x.replace("<CoSimulation", "<ModelExchange"),
      "Strict3 is not a co-simulation FMU \\(model exchange\\); the master runs co-simulation"),
@@ -251,7 +272,7 @@ def test_unsupported_fmi3_features_refused_in_one_line(strict_fmus, tmp_path, ed
 
 
 def test_state_rollback_and_serialisation_fmi3(strict_fmus, no_leaks):
-    from vbi_cosim.master.slave import fmu_slave
+    from vbi_cosim.master.fmu_slaves import fmu_slave
     with fmu_slave(strict_fmus["Strict3"], "A") as s:
         u, x = s.info.variable("u").vr, s.info.variable("x").vr
         s.setup(0.0, 1.0)
@@ -299,6 +320,21 @@ def test_run_ssp_bad_parameter_exits_2_naming_the_component(strict_fmus, tmp_pat
             assert not (tmp_path / f"out{k}").exists()      # nothing half-written
         else:   # step and stop time from the FMUs' DefaultExperiment (both 0.1 s, 1 s)
             assert "10 steps of 0.1 s" in done.stdout
+
+
+def test_run_ssp_unwritable_out_exits_2_naming_it_before_running(strict_fmus, tmp_path):
+    """An --out that cannot be made (under /proc, or below a file): one line
+    naming --out, exit 2, before any FMU runs."""
+    from ssp_writer import run_ssp, write_ssp
+    ssp = write_ssp(tmp_path / "s.ssp", {"A": (strict_fmus["Strict2"], {})})
+    (tmp_path / "afile").write_text("")
+    for out, why in (("/proc/x", "No such file or directory"),
+                     (tmp_path / "afile" / "x", "Not a directory")):
+        done = run_ssp(ssp, out)
+        assert done.returncode == 2, done.stderr
+        assert done.stderr.strip() == (f"vbi-cosim run-ssp: error: --out {str(out)!r}: "
+                                       f"cannot create or write this folder ({why})")
+        assert done.stdout == ""
 
 
 def test_gauss_seidel_orders_by_string_connections_too(strict_fmus, no_leaks):

@@ -63,7 +63,8 @@ IN_CHILD = os.environ.get("VBI_ROBUST_FMU_CHILD") == "1"
 @pytest.mark.parametrize("fail_step", [0, 4])
 @pytest.mark.parametrize("mode", sorted(EXPECT))
 def test_injected_fault_stops_the_run_cleanly(fault_fmu, kind, coupling, fail_step, mode):
-    from vbi_cosim.master import live_instances, simulate
+    from vbi_cosim.master import simulate
+    from vbi_cosim.master.diagnostics import live_instances
     system = two_mass().add("bad", fault_fmu if kind == "fmu" else None,
                             slave_class=robust_fault_slave.RobustFaultSlave,
                             mode=mode, fail_step=fail_step).connect("A.x", "bad.u")

@@ -259,15 +259,18 @@ def hermite_interpolate(nodal: np.ndarray, x, span: float, elements: int, nodes=
 
 
 def _interpolate_points(nodal, points: tuple, span, elements, nodes, derivative):
+    n = len(points)
     f, dofs, off = [], [], []
     for i, x in enumerate(points):
         on, e, xi, le = _point_coordinates(float(x), span, elements, nodes)
-        f.append(_hermite_columns(xi, le, derivative))
-        dofs.append((2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3))
         if not on:
             off.append(i)
-    values = np.einsum("...k,...kn->...n", np.array(f, dtype=float).reshape(len(points), 4),
-                       nodal[np.array(dofs, dtype=np.intp).reshape(len(points), 4)])
+        f.append(_hermite_columns(xi, le, derivative))
+        dofs.append((2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3))
+    if len(off) == n:                     # every point off the deck (before, after)
+        return np.zeros((n,) + nodal.shape[1:])
+    values = np.einsum("...k,...kn->...n", np.array(f, dtype=float).reshape(n, 4),
+                       nodal[np.array(dofs, dtype=np.intp).reshape(n, 4)])
     if off:
         values[off] = 0.0
     return values
