@@ -160,8 +160,8 @@ class ModalBridge(Fmi2Slave):
 
     def _loads(self, fraction=1.0):
         u = base.inputs(self, fraction)
-        return (tuple(u[n] for n in self._position_names),
-                np.array([u[n] for n in self._force_names]))
+        return base.derived(self, u, lambda: (tuple(u[n] for n in self._position_names),
+                                              np.array([u[n] for n in self._force_names])))
 
     def _start_core(self, core, t0):
         core.start(*self._loads())

@@ -85,6 +85,7 @@ def register(slave, variables) -> None:
     slave._previous = None
     slave._cache = None                    # all outputs, until something changes
     slave._now = None                      # the input values, until one is set
+    slave._derived = None                  # see derived()
     slave._n_out = sum(v.kind == "output" for v in slave._spec)
     outs = [(vr, v.type) for vr, v in enumerate(slave._spec) if v.kind == "output"]
     slave._output_vrs = ([vr for vr, _ in outs] if all(t == "Real" for _, t in outs)
@@ -196,6 +197,18 @@ def inputs(slave, fraction: float = 1.0) -> dict:
         return now
     return {n: slave._previous[n] + fraction * (x - slave._previous[n])
             for n, x in now.items()}
+
+
+def derived(slave, values: dict, compute):
+    """``compute()``, a value derived from the input dict ``values`` (from
+    :func:`inputs`), remembered for the last dict: the step and the outputs of a
+    communication point then share it. Never mutate what it returns."""
+    kept = slave._derived
+    if kept is not None and kept[0] is values:
+        return kept[1]
+    value = compute()
+    slave._derived = (values, value)      # holds the dict: its id is not reused
+    return value
 
 
 def time(slave) -> float:

@@ -11,7 +11,8 @@ Speed: a Newmark step of a linear system is a linear map of (state,
 load). The holders tabulate that map once per step size by applying the core's
 own ``step`` to unit vectors (:func:`step_map`), then advance the flat state
 ``x = [u, v, a]`` with two small matrix products; the vehicle's contact forces,
-affine in (state, contact displacement), are tabulated the same way. Same
+affine in (state, contact displacement), are tabulated the same way and
+stacked under its step map, so a step gives the forces of its end as well. Same
 scheme, same numbers to round-off (the result differs from a per-step LU solve
 in the last bits only). Mode shapes at the contact points are evaluated once
 per tuple of positions (:class:`ShapeCache`, the basis's own interpolation) and
@@ -96,6 +97,12 @@ class _Holder:
         self.x = self._A @ self.x + self._B @ w
 
 
+def _key(y_contact, v_contact) -> tuple:
+    """The exact values of the vehicle's inputs, to compare them cheaply."""
+    return (np.asarray(y_contact, dtype=float).tobytes(),
+            None if v_contact is None else np.asarray(v_contact, dtype=float).tobytes())
+
+
 class VehicleStepper(_Holder):
     """A ``VehicleSubsystem`` and its state; inputs: contact displacement y_c [m]
     and its rate y_c' [m/s] under each wheel (up +).
@@ -124,7 +131,27 @@ class VehicleStepper(_Holder):
         self.unilateral = bool(unilateral)
         self._contacts = VehicleContacts(model, beta, gamma)
         self._tolerance = unilateral_module.EVENT_TOLERANCE * model.static_loads
+        self._pull = -self._tolerance
+        self._stacks: dict[float, tuple] = {}
+        self._stack()
         self.start(np.zeros(w))
+
+    def _use(self, dt: float) -> None:
+        super()._use(dt)
+        if hasattr(self, "_stacks"):
+            self._stack()
+
+    def _stack(self) -> None:
+        """The step map and the contact forces after it in one: [x'; F' - F0] =
+        M x + N w with M = [A; Fx A], N = [B; Fx B + Fy] (per step size)."""
+        entry = self._stacks.get(self._dt)
+        if entry is None:
+            if len(self._stacks) >= _MAPS_KEPT:
+                self._stacks.pop(next(iter(self._stacks)))
+            entry = self._stacks[self._dt] = (
+                np.vstack([self._A, self._Fx @ self._A]),
+                np.vstack([self._B, self._Fx @ self._B + self._Fy]))
+        self._M, self._N = entry
 
     @staticmethod
     def _linear_step(system):
@@ -143,29 +170,32 @@ class VehicleStepper(_Holder):
         w = self._inputs(y_contact, v_contact)
         self.x = _pack(self.system.initial_state(w[:n], w[n:]))
         self.active = np.ones(n, dtype=bool)
+        self._on_road = True
         self.lift_offs = 0
         self._w = w
         self._forces = None
 
     def step(self, y_contact, v_contact=None) -> None:
-        """One step of dt to the inputs given (the values at its end)."""
+        """One step of dt to the inputs given (the values at its end).
+
+        While every wheel is on the road one product gives the new state and
+        its contact forces; they are kept for :meth:`contact_forces` at the
+        same inputs (what the step's outputs ask), so the pull check of the
+        unilateral tyre costs one comparison."""
         w = self._inputs(y_contact, v_contact)
         self._forces = None
-        if not self.unilateral:
-            self._advance(w)
-        elif self.active.all() and not self._pulls(trial := self._A @ self.x + self._B @ w, w):
-            self.x = trial                    # every wheel on the road and pushing
-        else:
-            self._located_step(w)
+        if self._on_road:
+            z = self._M @ self.x + self._N @ w
+            n3 = 3 * self.n_dof
+            force = z[n3:]
+            force += self._F0
+            if not self.unilateral or not (force < self._pull).any():
+                self.x = z[:n3]
+                self._forces = (_key(y_contact, v_contact), force)
+                self._w = w
+                return
+        self._located_step(w)
         self._w = w
-
-    def _pulls(self, x, w) -> bool:
-        """Whether a wheel would pull (force below -tolerance) in the state x; the
-        forces are kept for :meth:`contact_forces` at the same inputs (what the
-        outputs of the step need), so the check costs one comparison."""
-        force = self._F0 + self._Fx @ x + self._Fy @ w
-        self._forces = (w.tobytes(), force)
-        return bool((force < -self._tolerance).any())
 
     def _located_step(self, w) -> None:
         nw, dt = self.model.n_wheels, self._dt
@@ -175,19 +205,18 @@ class VehicleStepper(_Holder):
             self._contacts, (now.u, now.v, now.a), 0.0, dt, (w[:nw], w[nw:]), self.active,
             self._tolerance, unilateral_module.MIN_SUBSTEP * dt)
         self.x = np.concatenate(state)
-        self._forces = None                    # a pull check's forces are not this state's
         self.active = np.asarray(active, dtype=bool)
+        self._on_road = bool(self.active.all())
         self.lift_offs += sum(kind == "lift-off" for _, _, kind in events)
 
     def contact_forces(self, y_contact, v_contact=None) -> np.ndarray:
         """F [N], + pushing the deck down, for the current state and inputs; 0 for
         an airborne wheel."""
-        w = self._inputs(y_contact, v_contact)
         kept = self._forces
-        if kept is not None and kept[0] == w.tobytes():
-            return kept[1]                     # the pull check's, same state and inputs
-        force = self._F0 + self._Fx @ self.x + self._Fy @ w
-        return force if self.active.all() else np.where(self.active, force, 0.0)
+        if kept is not None and kept[0] == _key(y_contact, v_contact):
+            return kept[1]                     # the step's, same state and inputs
+        force = self._F0 + self._Fx @ self.x + self._Fy @ self._inputs(y_contact, v_contact)
+        return force if self._on_road else np.where(self.active, force, 0.0)
 
     def save(self) -> tuple:
         """What evolves: (dt, copies of the flat state, contact set and last
@@ -198,6 +227,7 @@ class VehicleStepper(_Holder):
         dt, x, active, w, lift_offs = saved
         self.set_dt(dt)
         self.x, self.active, self._w = x.copy(), active.copy(), w.copy()
+        self._on_road = bool(self.active.all())
         self.lift_offs = lift_offs
         self._forces = None
 

@@ -54,8 +54,9 @@ class HalfCarVehicle(Fmi2Slave):
 
     def _contact(self, fraction=1.0):
         u = base.inputs(self, fraction)
-        return np.array([u["front_deck_deflection"] + u["front_road_elevation"],
-                         u["rear_deck_deflection"] + u["rear_road_elevation"]])
+        return base.derived(self, u, lambda: np.array(
+            [u["front_deck_deflection"] + u["front_road_elevation"],
+             u["rear_deck_deflection"] + u["rear_road_elevation"]]))
 
     def _start_core(self, core, t0):
         core.start(self._contact())

@@ -45,6 +45,8 @@ from vbi_cosim.master.system import Connection, split_port
 
 #: the double-precision float type of each FMI version (read first, by real_reader)
 _DOUBLE = ("Real", "Float64")
+#: whether every element of a Boolean array is true (the ufunc itself: no wrapper)
+_ALL = np.logical_and.reduce
 
 
 def check_connection(conn: Connection, infos) -> tuple:
@@ -263,9 +265,8 @@ class Wiring:
         check all."""
         for read in self._read_calls:
             read()
-        np.abs(self.y, out=self._mag)
-        np.less_equal(self._mag, self._limit, out=self._ok)  # False for NaN as well
-        if np.count_nonzero(self._ok) != self._ok.size:
+        np.less_equal(np.abs(self.y, out=self._mag), self._limit, out=self._ok)  # NaN: False
+        if not _ALL(self._ok):
             self._check(slice(0, self.y.size), t)
 
     def accept(self) -> None:

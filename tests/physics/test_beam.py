@@ -84,3 +84,26 @@ def test_modal_static_deflection_converges_to_pl3_over_48ei():
         truncated = np.sum(2 * p * b.span**3 / (np.pi**4 * b.flexural_rigidity * n**4))
         assert w == pytest.approx(truncated, rel=2e-4)
     assert w == pytest.approx(p * 50.0**3 / (48 * 6.96e10), rel=1e-4)
+
+
+@pytest.mark.parametrize("uneven", [False, True])
+@pytest.mark.parametrize("derivative", [False, True])
+def test_a_tuple_of_points_is_the_array_path_bit_for_bit(uneven, derivative):
+    """The few-point path (a tuple of floats, what a co-simulation step asks)
+    equals the array path exactly: on and between nodes, at the ends, off the
+    deck (zero), NaN (zero), on equal elements and on uneven nodes."""
+    rng = np.random.default_rng(3)
+    nodal = rng.standard_normal((2 * 13, 5))
+    nodes = np.sort(np.concatenate([[0.0, 30.0], rng.uniform(0.0, 30.0, 11)])) if uneven \
+        else None
+    x = np.concatenate([rng.uniform(-2.0, 32.0, 300), [0.0, 30.0, -0.0, 2.5, 15.0, 30.0 + 1e-12,
+                                                       -1e-300, np.nextafter(30.0, 0.0)],
+                        nodes if uneven else np.linspace(0.0, 30.0, 13)])
+    want = beam.hermite_interpolate(nodal, x, 30.0, 12, nodes, derivative)
+    got = np.concatenate([beam.hermite_interpolate(nodal, tuple(float(v) for v in x[i:i + 3]),
+                                                   30.0, 12, nodes, derivative)
+                          for i in range(0, x.size, 3)])
+    assert np.array_equal(got, want)
+    nan = beam.hermite_interpolate(nodal, (float("nan"), 3.0), 30.0, 12, nodes, derivative)
+    assert np.array_equal(nan[0], np.zeros(5)) and np.array_equal(
+        nan[1], beam.hermite_interpolate(nodal, np.array([3.0]), 30.0, 12, nodes, derivative)[0])

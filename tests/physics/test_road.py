@@ -90,6 +90,22 @@ def test_elevation_is_numpy_interp_bit_for_bit_periodic_and_measured():
     assert np.array_equal(m.elevation(x), np.interp(x, xm, m.elevation_samples))
 
 
+def test_elevation_of_a_periodic_profile_not_starting_at_zero_is_interpolate():
+    """The lookup (np.interp of the wrapped points) is ``interpolate`` bit for
+    bit, and np.interp with its own period handling (which reduces the samples'
+    x modulo the period: other round-off) to 1e-12."""
+    from vbi_cosim.core.road import RoadProfile, interpolate
+    rng = np.random.default_rng(4)
+    xs = 2.0 + np.sort(rng.uniform(0.0, 9.0, 40))
+    p = RoadProfile(x=xs, elevation_samples=rng.standard_normal(40), period=10.0)
+    x = np.concatenate([rng.uniform(-30.0, 40.0, 3000), xs, xs + 10.0, [2.0 - 1e-15, 12.0]])
+    np.testing.assert_allclose(p.elevation(x), np.interp(x, xs, p.elevation_samples,
+                                                         period=10.0), rtol=0, atol=1e-12)
+    grid = p.grid
+    assert np.array_equal(p.elevation(x),
+                          interpolate(grid.extend(p.elevation_samples), grid.locate(x))[0])
+
+
 def test_slope_is_that_of_the_interval_right_of_x():
     from vbi_cosim.core.road import RoadProfile
     xs = np.array([0.0, 1.0, 3.0, 4.0])

@@ -225,16 +225,19 @@ def element_coordinates(x, span: float, elements: int, nodes=None):
 
 def _point_coordinates(x: float, span: float, elements: int, nodes=None) -> tuple:
     """``element_coordinates`` of one point given as a Python float, with the
-    same floating-point operations (bisect_right is searchsorted's side="right")."""
-    on = 0.0 <= x <= span
-    xc = min(max(x, 0.0), span)
+    same floating-point operations on the deck (bisect_right is searchsorted's
+    side="right"); off the deck (or NaN) any element, as its value is zero."""
+    if not 0.0 <= x <= span:               # off the deck (or NaN): zeroed by the caller
+        return False, 0, 0.0, 1.0
     if nodes is None:
         le = span / elements
-        e = min(int(xc // le), elements - 1)
-        return on, e, xc / le - e, le
-    e = min(max(bisect.bisect_right(nodes, xc) - 1, 0), elements - 1)
+        e = int(x // le)
+        if e > elements - 1:
+            e = elements - 1
+        return True, e, x / le - e, le
+    e = min(max(bisect.bisect_right(nodes, x) - 1, 0), elements - 1)
     le = float(nodes[e + 1] - nodes[e])
-    return on, e, (xc - float(nodes[e])) / le, le
+    return True, e, (x - float(nodes[e])) / le, le
 
 
 _ELEMENT_DOFS = np.arange(4)
