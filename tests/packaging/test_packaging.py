@@ -63,11 +63,14 @@ def test_an_fmu_packs_exactly_the_physics_core():
     """The core files an FMU packs are the modules of vbi_cosim/core, no more: no
     study, CLI, batched Monte Carlo, FMU build or master."""
     from vbi_cosim.fmus import packing
-    packed = {p.name for p in packing.core_files()}
-    assert packed == {"__init__.py", "params.py", "presets.py", "beam.py", "modal.py",
+    root = packing.core_dir()
+    packed = {p.relative_to(root).as_posix() for p in packing.core_files()}
+    assert packed == {"__init__.py", "presets.py", "beam.py", "modal.py",
                       "modes_file.py", "load_effects.py", "vehicle.py", "road.py",
                       "newmark.py", "crossing.py", "coupled.py", "subsystems.py",
-                      "unilateral.py", "monolithic.py", "results.py"}
+                      "unilateral.py", "monolithic.py", "results.py",
+                      "params/__init__.py", "params/checks.py", "params/bridge.py",
+                      "params/vehicles.py", "params/run.py", "params/scenario.py"}
     assert all(packing.core_dir() in p.parents for p in packing.core_files())
 
 
@@ -76,10 +79,12 @@ def test_the_core_imports_nothing_outside_itself():
     / the standard library: what an FMU packs runs on its own."""
     import ast
     allowed = {"numpy", "scipy"} | set(sys.stdlib_module_names)
-    for path in (REPO / "vbi_cosim" / "core").glob("*.py"):
+    core = REPO / "vbi_cosim" / "core"
+    for path in core.rglob("*.py"):
+        depth = len(path.relative_to(core).parts)      # 1: core/x.py, 2: core/params/x.py
         for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.ImportFrom) and node.level > 1:
-                raise AssertionError(f"{path.name}: import from outside the core")
+            if isinstance(node, ast.ImportFrom) and node.level > depth:
+                raise AssertionError(f"{path}: import from outside the core")
             names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
                      [node.module] if isinstance(node, ast.ImportFrom) and node.level == 0
                      else [])
