@@ -27,7 +27,7 @@ from pathlib import Path
 
 
 def _cost(path, parameters, signals, outputs, steps, h, repeats) -> float:
-    from vbi_cosim.master.slave import fmu_slave
+    from vbi_cosim.master.fmu_slaves import fmu_slave
     slave = fmu_slave(str(path), "bench")
     info = slave.info
     try:

@@ -32,12 +32,12 @@ def drive(slave, parameters: dict, signals: dict, outputs, h: float, n: int, t0:
 
 
 def native_slave(path, name="native"):
-    from vbi_cosim.master.slave import fmu_slave
+    from vbi_cosim.master.fmu_slaves import fmu_slave
     return fmu_slave(str(path), name)
 
 
 def twin_slave(slave_class, name="twin", resources=None):
-    from vbi_cosim.master.slave import InProcessSlave
+    from vbi_cosim.master.in_process import InProcessSlave
     return InProcessSlave(slave_class, name, resources=resources)
 
 
