@@ -267,7 +267,7 @@ def test_two_builds_of_different_sources_run_side_by_side(built, tmp_path):
     core = tmp_path / "core"                          # a changed copy of the core
     shutil.copytree(REPO / "vbi_cosim" / "core", core,
                     ignore=shutil.ignore_patterns("__pycache__"))
-    params = core / "params.py"
+    params = core / "params" / "checks.py"          # where GRAVITY is
     text = params.read_text()
     assert text.count("GRAVITY = 9.81") == 1
     params.write_text(text.replace("GRAVITY = 9.81", "GRAVITY = 9.80"))
