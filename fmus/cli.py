@@ -19,7 +19,7 @@ def register_build(sub) -> None:
                    help="output folder (default: a per-user cache folder, printed)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
     from .native.cli import add_options
-    add_options(p, config=True)
+    add_options(p, scenario=True)
     p.set_defaults(func=run_build)
 
 
@@ -33,8 +33,9 @@ def run_build(args) -> int:
     if args.native:
         from .native.cli import run_build as run_native_build
         return run_native_build(args)
-    if args.config or args.fmi_version != "2":
-        raise ValueError("build-fmus: --config and --fmi-version are options of --native")
+    if args.config or args.vehicle or args.preset != "teesta" or args.fmi_version != "2":
+        raise ValueError("build-fmus: --config, --preset, --vehicle and --fmi-version are "
+                         "options of --native")
     from .build import build_folder, build_fmus, ensure_fmus, up_to_date
     fresh = args.force or up_to_date(args.out) is None
     try:
@@ -74,7 +75,7 @@ def register_ssp(sub) -> None:
                         "patchelf and a shared-library build of CPython; safe on this "
                         "machine and in Python hosts of the same Python only)")
     from .native.cli import add_options
-    add_options(p, config=False)
+    add_options(p, scenario=False)
     p.set_defaults(func=run_ssp)
 
 

@@ -1,7 +1,8 @@
 """Step cost of the native FMUs against their pythonfmu twins, side by side.
 
-:func:`step_costs` drives each FMU of a lone half-car scenario (HalfCarVehicle,
-ModalBridge, RoadProfile) open loop, per communication step one SetReal of
+:func:`step_costs` drives each FMU of a scenario's system (``system_plan.plan``:
+for the half-car a PlanarVehicle, a ModalBridge and a RoadProfile of two points)
+open loop, per communication step one SetReal of
 every input, one DoStep and one GetReal of every output, the wheels moving at
 the run's speed:
 
@@ -79,56 +80,71 @@ def _c_cost(fmu, steps: int, h: float, work: Path) -> float:
     return float(done.stdout.split()[0])
 
 
+def _signals(part, vbi, scenario) -> dict:
+    """{input: f(t)} of one component: its contact points moving with their axle
+    at the run's speed, static axle loads, a sagging deck and a rough road."""
+    from vbi_cosim.core.crossing import traffic_model
+    model, _, _ = traffic_model(scenario)
+    tv = {f"vehicle{k}" if len(scenario.vehicles) > 1 else "vehicle": tv
+          for k, tv in enumerate(scenario.vehicles, start=1)}
+    moving = {}
+    for j, w in enumerate(vbi.wheels):
+        x0, v, d = tv[w.vehicle].start, tv[w.vehicle].speed, tv[w.vehicle].direction
+        off, load = float(model.axle_offset[j]), float(model.static_loads[j])
+        moving[("bridge", w.point)] = (x0, v, d, off, load)
+        moving[(w.road, w.road_point)] = (x0, v, d, off, load)
+    out = {}
+    for v in part.variables:
+        if v.kind != "input":
+            continue
+        head, _, rest = v.name.partition("_")
+        if part.name.startswith("vehicle"):
+            out[v.name] = {"deck_deflection": lambda t: -1e-3, "road_elevation": lambda t: 1e-3,
+                           "deck_deflection_rate": lambda t: 1e-3}.get(rest, lambda t: 0.0)
+            continue
+        x0, speed, d, off, load = moving[(part.name, int(head[1:]))]
+        out[v.name] = (lambda t, x0=x0, s=speed, d=d, o=off: x0 + d * (s * t - o)) \
+            if rest == "position" else (lambda t, load=load: load)
+    return out
+
+
 def step_costs(scenario=None, steps: int = 2000, repeats: int = 3, fmu_dir=None) -> dict:
-    """{model: {"native", "twin", "native_c", "twin_own", "ratio"}} (module
-    docstring) for the FMUs of a lone half-car on the simple span (default:
-    Teesta on a class A-B road)."""
+    """{component's model: {"native", "twin", "native_c", "twin_own", "ratio"}}
+    (module docstring) for the FMUs of the scenario's system
+    (``system_plan.plan``; default: the Teesta half-car on a class A-B road)."""
     from vbi_cosim.core import presets
-    from vbi_cosim.fmus import interface
-    from vbi_cosim.fmus.build import ensure_fmus
+    from vbi_cosim.fmus import system_plan
+    from vbi_cosim.fmus.build import ensure_specs
 
     from . import system
     if scenario is None:
         s = presets.teesta()
         scenario = dataclasses.replace(s, road=dataclasses.replace(s.road, road_class="A-B"))
-    if not system.is_half_car_system(scenario):
-        raise ValueError("step_costs: a lone half-car on a simple span")
     h = scenario.run.time_step
-    params = interface.scenario_parameters(scenario)
-    twins = ensure_fmus(fmu_dir, quiet=True, start_values=interface.start_values(scenario))
-    v, x0 = scenario.run.speed, -scenario.road.approach
-    a = scenario.vehicle.wheelbase
-    move = {"front": lambda t: x0 + v * t, "rear": lambda t: x0 + v * t - a}
-    signals = {
-        interface.VEHICLE: {"front_deck_deflection": lambda t: -1e-3,
-                            "rear_deck_deflection": lambda t: -1e-3,
-                            "front_road_elevation": lambda t: 1e-3,
-                            "rear_road_elevation": lambda t: -1e-3},
-        interface.BRIDGE: {"front_axle_position": move["front"],
-                           "rear_axle_position": move["rear"],
-                           "front_contact_force": lambda t: 5e4,
-                           "rear_contact_force": lambda t: 1.3e5},
-        interface.ROAD: {"front_axle_position": move["front"],
-                         "rear_axle_position": move["rear"]}}
+    vbi = system_plan.plan(scenario, "fmu")
+    twins = ensure_specs(list({p.spec.name: p.spec for p in vbi.parts}.values()), fmu_dir,
+                         quiet=True)
     out = {}
     with tempfile.TemporaryDirectory(prefix="vbi-bench-native-") as tmp:
         natives = system.build_fmus(scenario, tmp, "2")
-        for component, model in interface.COMPONENTS.items():
-            outputs = interface.names(model, "output")
-            native = _cost(natives[component], params[component], signals[model], outputs,
-                           steps, h, repeats)
-            twin = _cost(twins[model], params[component], signals[model], outputs, steps, h,
+        for part in vbi.parts:
+            signals = _signals(part, vbi, scenario)
+            outputs = [v.name for v in part.variables if v.kind == "output"]
+            native = _cost(natives[part.name], part.parameters, signals, outputs, steps, h,
+                           repeats)
+            twin = _cost(twins[part.spec.name], part.parameters, signals, outputs, steps, h,
                          repeats)
-            native_c = _c_cost(natives[component], 50 * steps, h, Path(tmp))
+            native_c = _c_cost(natives[part.name], 50 * steps, h, Path(tmp))
             twin_own = twin - (native - native_c)
-            out[model] = {"native": native, "twin": twin, "native_c": native_c,
-                          "twin_own": twin_own, "ratio": twin_own / native_c}
+            out[f"{part.spec.model} ({part.name})"] = {
+                "native": native, "twin": twin, "native_c": native_c, "twin_own": twin_own,
+                "ratio": twin_own / native_c}
     return out
 
 
 if __name__ == "__main__":
-    print("us/step (CPU)    native via fmpy  pythonfmu via fmpy  native in C  pythonfmu own"
-          "  own ratio")
+    print("us/step (CPU)          native via fmpy  pythonfmu via fmpy  native in C  "
+          "pythonfmu own  own ratio")
     for model, c in step_costs().items():
-        print(f"{model:16s} {c['native']:15.2f} {c['twin']:19.2f} {c['native_c']:12.3f} "
+        print(f"{model:22s} {c['native']:15.2f} {c['twin']:19.2f} {c['native_c']:12.3f} "
               f"{c['twin_own']:14.2f} {c['ratio']:10.0f}")

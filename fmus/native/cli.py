@@ -5,19 +5,19 @@ from __future__ import annotations
 import sys
 
 
-def add_options(parser, *, config: bool) -> None:
-    """The options the native builds add to a subcommand's parser."""
+def add_options(parser, *, scenario: bool) -> None:
+    """The options the native builds add to a subcommand's parser; ``scenario``:
+    also ``--config``/``--preset``/``--vehicle`` (``cli.options.add_scenario_options``)."""
     parser.add_argument("--native", action="store_true",
                         help="native FMUs (compiled C kernel plus data, no Python in the "
                              "host process) instead of pythonfmu ones")
     parser.add_argument("--fmi-version", choices=("2", "3"), default="2",
                         help="FMI version of the native FMUs (default: 2)")
-    if config:
-        parser.add_argument("--config", metavar="FILE.toml",
-                            help="scenario file of the native FMUs; its sections override "
-                                 "the preset's")
-        parser.add_argument("--preset", default="teesta",
-                            help="preset scenario of the native FMUs (default: teesta)")
+    if scenario:
+        from vbi_cosim.cli.options import add_scenario_options
+        add_scenario_options(parser, config_help="scenario of the native FMUs (with "
+                                                 "--native); its sections override the "
+                                                 "preset's")
 
 
 def _failed(command: str, exc: Exception) -> int:
@@ -26,13 +26,14 @@ def _failed(command: str, exc: Exception) -> int:
 
 
 def run_build(args) -> int:
-    """build-fmus --native: the scenario's native FMUs into --out."""
-    from vbi_cosim.config import resolve_scenario
+    """build-fmus --native: the FMUs of the scenario's system (``system_plan.plan``)
+    into --out."""
+    from vbi_cosim.cli.options import scenario_from_args
 
     from .system import build_fmus
     if not args.out:
         raise ValueError("build-fmus --native: --out DIR is required")
-    scenario = resolve_scenario(args.config, args.preset)
+    scenario = scenario_from_args(args)
     try:
         paths = build_fmus(scenario, args.out, args.fmi_version)
     except RuntimeError as exc:               # no compiler, a failed kernel build
@@ -52,7 +53,7 @@ def run_ssp(args, scenario) -> int:
     try:
         path = write_native_ssp(args.out, scenario, fmi_version=args.fmi_version,
                                 with_road=not args.no_road,
-                                system_outputs=not args.no_system_outputs)
+                                system_outputs=args.system_outputs)
     except RuntimeError as exc:
         return _failed("export-ssp", exc)
     print(f"wrote {path}")

@@ -1,10 +1,11 @@
 """SSP 1.0 archives of a scenario over its native FMUs (``export-ssp --native``).
 
-The same system structure as the pythonfmu export (``fmus.ssp_export``): the
-components, their parameter bindings, the wiring, the system outputs and the
-default experiment, with the native FMUs of :mod:`.system` packed instead; each
-native FMU carries the scenario's values as its start values and baked data, so
-a host that ignores the bindings runs the scenario too.
+The SSD is the pythonfmu export's (``fmus.ssp_export.write_ssp``): the plan's
+components under the same FMU file names (``resources/<model>_<component>.fmu``),
+connectors, parameter bindings, connections, the default experiment and, on
+request only, the system output connectors; the native FMUs of :mod:`.system`
+are packed instead. Each carries the scenario's values as its start values and
+baked data, so a host that ignores the bindings runs the scenario too.
 """
 from __future__ import annotations
 
@@ -18,41 +19,49 @@ from xml.etree.ElementTree import tostring
 from . import system as native_system
 
 
+def system_outputs_of(vbi) -> list:
+    """The system output connectors [(component, output, connector)] of a plan:
+    the midspan deflection and every wheel's contact force (the monolithic
+    result's wheel names), as ``export-ssp --system-outputs`` declares them."""
+    return [("bridge", "midspan_deflection", "midspan_deflection")] + [
+        (w.vehicle, f"axle{w.axle}_contact_force", f"{w.name}_contact_force")
+        for w in vbi.wheels]
+
+
 def write_native_ssp(out: str | os.PathLike, scenario, *, fmi_version: str = "2",
-                     with_road: bool = True, system_outputs: bool = True) -> Path:
-    """Write the SSP of ``scenario`` with native FMUs (FMI ``fmi_version``) to ``out``."""
-    from vbi_cosim.fmus import interface, ssp_export, system_plan
-    from vbi_cosim.fmus.build import add_entry
+                     with_road: bool = True, system_outputs: bool = False) -> Path:
+    """Write the SSP of ``scenario`` with native FMUs (FMI ``fmi_version``) to
+    ``out`` (written beside it and renamed: no partial archive) and return its
+    path. ``system_outputs``: as ``ssp_export.write_ssp``'s."""
+    from vbi_cosim.fmus import system_plan
+    from vbi_cosim.fmus.ssp_export import structure, stop_time_on_grid
     out = Path(out)
-    parts = native_system.scenario_models(scenario, with_road)
-    step = scenario.run.time_step
+    vbi = system_plan.plan(scenario, roughness_from="fmu")
+    parts = {p.name: p for p in native_system.scenario_models(scenario, with_road)}
+    plan_parts = [p for p in vbi.parts if p.name in parts]
     with tempfile.TemporaryDirectory(prefix="vbi-native-ssp-") as tmp:
         from .build import write_fmu
-        files = {p.name: write_fmu(p.native, tmp, fmi_version) for p in parts}
-        packed = {f"{p.native.name}.fmu": files[p.name].read_bytes() for p in parts}
-    if native_system.is_half_car_system(scenario):
-        params = {p.name: p.parameters for p in parts}
-        stop = ssp_export.stop_time_on_grid(interface.crossing_time(scenario), step)
-        tree = ssp_export.system_structure(params, stop, step, with_road,
-                                           system_outputs=system_outputs)
-    else:
-        vbi = system_plan.plan(scenario, roughness_from="fmu")
-        names = {p.name for p in parts}
-        components = [(p.name, f"resources/{p.native.name}.fmu", p.native.variables,
-                       p.parameters) for p in parts]
-        wiring = [c for c in vbi.connections if c[0] in names and c[2] in names]
-        exposed = [("bridge", "midspan_deflection", "midspan_deflection")] + [
-            (w.vehicle, f"axle{w.axle}_contact_force", f"{w.name}_contact_force")
-            for w in vbi.wheels] if system_outputs else []
-        stop = ssp_export.stop_time_on_grid(system_plan.crossing_time(scenario), step)
-        tree = ssp_export.structure(components, wiring, exposed, stop, step)
+        packed = {f"{p.native.name}.fmu": write_fmu(p.native, tmp, fmi_version).read_bytes()
+                  for p in parts.values()}
+    components = [(p.name, f"resources/{parts[p.name].native.name}.fmu", p.variables,
+                   p.parameters) for p in plan_parts]
+    wiring = [c for c in vbi.connections if c[0] in parts and c[2] in parts]
+    exposed = system_outputs_of(vbi) if system_outputs else []
+    step = scenario.run.time_step
+    stop = stop_time_on_grid(system_plan.crossing_time(scenario), step)
+    tree = structure(components, wiring, exposed, stop, step)
+    return _write_archive(out, tree, packed)
+
+
+def _write_archive(out: Path, tree, fmus: dict) -> Path:
+    from vbi_cosim.fmus.build import add_entry
     xml = parseString(tostring(tree, "utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
     out.parent.mkdir(parents=True, exist_ok=True)
     partial = out.with_name(f".{out.name}.partial")
     try:
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
             add_entry(zf, "SystemStructure.ssd", xml)
-            for name, data in packed.items():
+            for name, data in fmus.items():
                 add_entry(zf, f"resources/{name}", data)
         os.replace(partial, out)
     finally:

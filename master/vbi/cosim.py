@@ -26,7 +26,7 @@ from vbi_cosim.fmus import system_plan
 
 OPTIONS = ("coupling", "step", "extrapolation", "tolerance", "roughness_from", "order",
            "max_iterations", "acceleration", "slaves", "fmu_dir", "progress", "observers",
-           "on_nonconvergence")
+           "on_nonconvergence", "fmus")
 
 
 def build_system(scenario, *, fmu_dir=None, roughness_from: str = "master",
@@ -52,17 +52,24 @@ def _check_run(scenario, roughness_from: str) -> None:
                          "loads (vbi = false) use the monolithic method")
 
 
-def general_system(vbi, *, fmu_dir=None, slaves: str = "fmu"):
-    """The System of a ``fmus.system_plan.VbiPlan`` (see :func:`build_system`)."""
+def general_system(vbi, *, fmu_dir=None, slaves: str = "fmu", paths: dict | None = None):
+    """The System of a ``fmus.system_plan.VbiPlan`` (see :func:`build_system`);
+    ``paths`` {component: FMU}: those FMUs (e.g. the native ones of
+    ``fmus.native.system``) instead of the pythonfmu builds."""
     from vbi_cosim.fmus.build import ensure_specs
     from vbi_cosim.master.function_slave import FunctionSlave
     from vbi_cosim.master.system import System
 
     fmus = [part for part in vbi.parts if part.function is None]
-    paths = {}
-    if slaves == "fmu":          # vehicles of one layout share one FMU
-        specs = {part.spec.name: part.spec for part in fmus}
-        paths = ensure_specs(list(specs.values()), fmu_dir, quiet=False)
+    if paths is None:
+        paths = {}
+        if slaves == "fmu":          # vehicles of one layout share one FMU
+            specs = {part.spec.name: part.spec for part in fmus}
+            built = ensure_specs(list(specs.values()), fmu_dir, quiet=False)
+            paths = {part.name: built[part.spec.name] for part in fmus}
+    missing = [part.name for part in fmus if slaves == "fmu" and part.name not in paths]
+    if missing:
+        raise ValueError(f"paths: no FMU for component {missing[0]!r}")
     system = System()
     for part in vbi.parts:
         if part.function is not None:
@@ -77,7 +84,7 @@ def general_system(vbi, *, fmu_dir=None, slaves: str = "fmu"):
         slave_class = part.slave_class
         if part.spec.resources:
             slave_class = _with_resources(part.slave_class, part.spec)
-        system = system.add(part.name, paths.get(part.spec.name), slave_class=slave_class,
+        system = system.add(part.name, paths.get(part.name), slave_class=slave_class,
                             **part.parameters)
     for src, out, dst, inp in vbi.connections:
         system = system.connect(f"{src}.{out}", f"{dst}.{inp}")
@@ -168,7 +175,8 @@ def simulate(scenario, *, coupling: str = "iterative", step: float | None = None
              extrapolation: str = "constant", tolerance: float = 1e-10,
              roughness_from: str = "master", order=None, max_iterations: int = 50,
              acceleration: str = "aitken", slaves: str = "fmu", fmu_dir=None,
-             progress: bool = False, observers=(), on_nonconvergence: str = "error") -> Result:
+             progress: bool = False, observers=(), on_nonconvergence: str = "error",
+             fmus: str = "pythonfmu") -> Result:
     """Co-simulate a scenario's crossing; the ``cosim`` solver entry point.
 
     Args:
@@ -180,6 +188,8 @@ def simulate(scenario, *, coupling: str = "iterative", step: float | None = None
         roughness_from: "master" (profile evaluated by the master) or "fmu".
         order: Gauss-Seidel component order (default from the dependencies).
         slaves: "fmu" or "in-process".
+        fmus: "pythonfmu" or "native" (the compiled FMUs of ``fmus.native``,
+            FMI 2.0, same variables; with slaves "fmu").
         progress: show a tqdm progress bar.
     Returns the Result with the monolithic solver's array names; ``info``
     adds coupling, step, iteration statistics and timing. Raises ValueError
@@ -198,7 +208,16 @@ def simulate(scenario, *, coupling: str = "iterative", step: float | None = None
         raise ValueError(f"slaves {slaves!r} must be 'fmu' or 'in-process'")
     _check_run(scenario, roughness_from)
     vbi = system_plan.plan(scenario, roughness_from)
-    system = general_system(vbi, fmu_dir=fmu_dir, slaves=slaves)
+    paths = None
+    if fmus == "native":
+        if slaves != "fmu":
+            raise ValueError(f"fmus 'native' with slaves {slaves!r}: native FMUs run as "
+                             "FMUs (slaves 'fmu')")
+        from vbi_cosim.fmus.native.system import ensure_fmus
+        paths = ensure_fmus(scenario, "2", with_road=roughness_from == "fmu", out_dir=fmu_dir)
+    elif fmus != "pythonfmu":
+        raise ValueError(f"fmus {fmus!r} must be 'pythonfmu' or 'native'")
+    system = general_system(vbi, fmu_dir=fmu_dir, slaves=slaves, paths=paths)
     nominal = nominal_values(scenario, vbi)
     options = dict(coupling=coupling, extrapolation=extrapolation,
                    prefer=slaves,
@@ -220,5 +239,6 @@ def simulate(scenario, *, coupling: str = "iterative", step: float | None = None
     result = plan_result(raw, scenario, vbi)
     result.info["roughness_from"] = roughness_from
     result.info["slaves"] = slaves
+    result.info["fmus"] = fmus
     return result
 

@@ -35,8 +35,8 @@ def test_build_fmus_native_of_a_config_file(tmp_path):
         assert done.returncode == 0, done.stderr
         assert f"built (native, FMI {version}.0)" in done.stdout
         fmus = sorted(p.name for p in out.glob("*.fmu"))
-        assert fmus == ["ModalBridge_5_rates.fmu", "PlanarVehicle_2_3_rates_vehicle.fmu",
-                        "RoadProfile_5_slopes_road.fmu"]
+        assert fmus == ["ModalBridge_bridge.fmu", "PlanarVehicle_vehicle.fmu",
+                        "RoadProfile_road.fmu"]
         md = read_model_description(str(out / fmus[1]))
         assert md.fmiVersion == f"{version}.0"
         with zipfile.ZipFile(out / fmus[1]) as z:
@@ -45,6 +45,10 @@ def test_build_fmus_native_of_a_config_file(tmp_path):
     done = subprocess.run(_cli() + ["build-fmus", "--config", str(cfg)], capture_output=True,
                           text=True, timeout=60)
     assert done.returncode != 0 and "options of --native" in done.stderr
+    done = subprocess.run(_cli() + ["build-fmus", "--native", "--preset", "no-such",
+                                    "--out", str(tmp_path / "x")], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 2 and "no-such" in done.stderr and "Traceback" not in done.stderr
 
 
 def test_export_ssp_native_and_run_ssp_are_the_monolithic_solver(tmp_path):
@@ -57,7 +61,7 @@ def test_export_ssp_native_and_run_ssp_are_the_monolithic_solver(tmp_path):
                                     str(ssp)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     with zipfile.ZipFile(ssp) as z:
-        with zipfile.ZipFile(z.open("resources/PlanarVehicle_2_3_rates_vehicle.fmu")) as fmu:
+        with zipfile.ZipFile(z.open("resources/PlanarVehicle_vehicle.fmu")) as fmu:
             assert "resources/vbi_native.dat" in fmu.namelist()
     done = subprocess.run(_cli() + ["run-ssp", str(ssp), "--coupling", "iterative",
                                     "--tolerance", "1e-12", "--out", str(tmp_path / "out")],

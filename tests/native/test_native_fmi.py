@@ -37,12 +37,14 @@ class Logged:
 
 @pytest.fixture(scope="module")
 def half_car(tmp_path_factory):
-    """The native FMUs (FMI 2.0 and 3.0) of the Teesta half-car on a class B road."""
+    """The native default FMUs (HalfCarVehicle, ModalBridge, RoadProfile with the
+    published names; FMI 2.0 and 3.0) of the Teesta half-car on a class B road."""
     from vbi_cosim.core import presets
     from vbi_cosim.fmus.native import system
     s = presets.teesta()
     s = dataclasses.replace(s, road=dataclasses.replace(s.road, road_class="B", seed=2))
-    return s, {v: system.build_fmus(s, tmp_path_factory.mktemp(f"fmi{v}"), v) for v in "23"}
+    return s, {v: system.build_default_fmus(s, tmp_path_factory.mktemp(f"fmi{v}"), v)
+               for v in "23"}
 
 
 def _open2(path, tmp_path, name="a"):
@@ -225,27 +227,29 @@ def _signature(md, with_start=True):
 
 
 @pytest.mark.parametrize("version", ["2", "3"])
-def test_model_descriptions_are_the_twins(cases, native_fmus, version):
-    """The variables and output dependencies of every native FMU of the general
-    system (PlanarVehicle with tyre dashpots, a 5-point ModalBridge with rates,
-    a RoadProfile with slopes) and of the half-car system = the twin's."""
+def test_model_descriptions_are_the_twins(cases, native_fmus, half_car, version):
+    """The variables and output dependencies of every native FMU of the plan's
+    system (the half-car: a PlanarVehicle on two axles, a 2-point ModalBridge and
+    RoadProfile; the truck: tyre dashpots, a 5-point ModalBridge with rates, a
+    RoadProfile with slopes) and of the default FMUs = the twin's."""
     from fmpy import read_model_description
     from vbi_cosim.fmus import system_plan
+    checks = []
     for name in ("eu-5-axle", "half-car-AB"):
         paths = native_fmus(name, version)
-        if name == "half-car-AB":
-            models = {"vehicle": ("HalfCarVehicle", None), "bridge": ("ModalBridge", None),
-                      "road": ("RoadProfile", None)}
-        else:
-            vbi = system_plan.plan(cases[name], "fmu")
-            models = {p.name: (p.spec.model, p.spec.layout) for p in vbi.parts}
-        for component, (model, layout) in models.items():
-            native = read_model_description(str(paths[component]))
-            assert native.coSimulation.modelIdentifier == model
-            twin = _twin_description(model, layout)
-            assert _signature(native) == _signature(twin), (name, component)
-            if version == "3":
-                assert [v.name for v in native.modelVariables][-1] == "time"
+        vbi = system_plan.plan(cases[name], "fmu")
+        assert sorted(paths) == sorted(p.name for p in vbi.parts)
+        checks += [(name, paths[p.name], p.spec.model, p.spec.layout) for p in vbi.parts]
+    defaults = {"vehicle": "HalfCarVehicle", "bridge": "ModalBridge", "road": "RoadProfile"}
+    checks += [("default", half_car[1][version][c], model, None)
+                for c, model in defaults.items()]
+    for name, path, model, layout in checks:
+        native = read_model_description(str(path))
+        assert native.coSimulation.modelIdentifier == model
+        twin = _twin_description(model, layout)
+        assert _signature(native) == _signature(twin), (name, model)
+        if version == "3":
+            assert [v.name for v in native.modelVariables][-1] == "time"
 
 
 @pytest.mark.parametrize("version", ["2", "3"])

@@ -46,8 +46,12 @@ def _csv(text: str) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def car(native_fmus):
-    return native_fmus("half-car-AB", "2")["vehicle"], native_fmus("half-car-AB", "3")["vehicle"]
+def car(cases, tmp_path_factory):
+    """The native default HalfCarVehicle (published names), FMI 2.0 and 3.0."""
+    from vbi_cosim.fmus.native import system
+    return tuple(system.build_default_fmus(cases["half-car-AB"],
+                                           tmp_path_factory.mktemp(f"car{v}"), v)["vehicle"]
+                 for v in "23")
 
 
 def test_c_host_example_maps_no_libpython_and_equals_fmpy_and_the_core(car, tmp_path):
@@ -151,7 +155,7 @@ def test_valgrind_instantiate_step_free_of_every_fmu(native_fmus, tmp_path, vers
 
 def test_bench_c_host_measures_each_native_fmu(native_fmus, tmp_path):
     """The bench's C host (fmus/native/bench_host.c) runs every native FMU of the
-    half-car system and reports a step cost (the whole side-by-side table:
+    half-car's system and reports a step cost (the whole side-by-side table:
     ``python -m vbi_cosim.fmus.native.bench``)."""
     from vbi_cosim.fmus.native import bench
     for component, fmu in native_fmus("half-car-AB", "2").items():

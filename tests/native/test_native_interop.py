@@ -67,8 +67,8 @@ def native(tmp_path_factory):
     e_j = {k: abs(mine[k] / truth[k] - 1) for k in truth}
     reference = dict(scenario=s, truth=truth, e_j=e_j, n=crossing_steps(s, H),
                      elevation=float(np.abs(mono["front_road"]).max()))
-    ssp = write_native_ssp(work / "native.ssp", s)
-    plain = write_native_ssp(work / "native-plain.ssp", s, system_outputs=False)
+    ssp = write_native_ssp(work / "native.ssp", s, system_outputs=True)
+    plain = write_native_ssp(work / "native-plain.ssp", s)
     return reference, ssp, plain, paths, work
 
 
