@@ -4,7 +4,7 @@ from __future__ import annotations
 from .options import add_run_overrides, add_scenario_options
 
 COSIM_OPTIONS = ("coupling", "step", "extrapolation", "tolerance", "roughness_from",
-                 "fmu_dir")
+                 "fmu_dir", "fmus")
 
 
 def register(sub) -> None:
@@ -32,6 +32,9 @@ def register(sub) -> None:
                    help="where the FMUs are built and cached (default: the user cache, "
                         "$VBI_COSIM_FMU_CACHE, else $XDG_CACHE_HOME/vbi-cosim/fmus, else "
                         "~/.cache/vbi-cosim/fmus; one folder per build)")
+    g.add_argument("--native", action="store_const", const="native", dest="fmus",
+                   help="run the native FMUs (compiled C, FMI 2.0, same variables) instead "
+                        "of the pythonfmu ones")
     p.set_defaults(func=run)
 
 
@@ -41,7 +44,8 @@ def run(args) -> int:
     scenario = scenario_from_args_checked(args)
     options = {k: getattr(args, k) for k in COSIM_OPTIONS if getattr(args, k) is not None}
     if options and scenario.run.method != "cosim":
-        raise ValueError(f"--{next(iter(options)).replace('_', '-')}: only with --method cosim")
+        flag = next(iter(options)).replace("_", "-")
+        raise ValueError(f"--{'native' if flag == 'fmus' else flag}: only with --method cosim")
     with output_folder("--out", args.out):
         return _simulate(args, scenario, options)
 
