@@ -29,9 +29,9 @@ from .packing import HERE, source_hash
 
 def fmu_digest(source: str, model: str, start: dict, layout: dict | None = None,
                resources: tuple = (), module: str | None = None) -> str:
-    """The digest of one FMU: its sources, model identifier, start values and, when
-    given, its layout, resources ((name, bytes) pairs) and class module (an FMU
-    without them has the digest it always had)."""
+    """The digest of one FMU (hex SHA-256): its sources, model identifier, start
+    values and, when given, its layout, resources ((name, bytes) pairs) and class
+    module (each left out of the hashed content when empty or the model's own)."""
     content = {"source": source, "model": model,
                "start": {k: repr(v) for k, v in sorted(start.items())}}
     if layout:
