@@ -259,12 +259,15 @@ class EffectTable:
     """``LoadEffects.response`` at one time, tabulated for the last contact positions.
 
     A load effect is linear in the modal coordinates q and the contact forces F
-    for fixed positions x: E = C q + B(x) F, C = ``effects.modal``. B(x) is
-    tabulated by one call of ``effects.response`` itself with q = 0 and unit
-    forces (a batch of one unit force per contact point), once per new tuple of
-    positions; an iterated coupling, whose forces change at fixed positions,
-    then costs two small products per evaluation. Same numbers as ``response``
-    to round-off."""
+    for fixed positions x: E = C q + B(x) F, C = ``effects.modal``. With the
+    mode-acceleration correction (``LoadEffects.response``), row i of B is the
+    exact static effect of a unit force at x_i less what the truncated modes
+    carry of it statically, B_i = G(x_i) + (phi(x_i) / omega^2) C^T; the plain
+    modal sum has B = 0. B is tabulated once per new tuple of positions, through
+    the scalar paths of the influence lines and mode shapes (the few points of a
+    step); an iterated coupling, whose forces change at fixed positions, then
+    costs two small products per evaluation. Same numbers as ``response`` to
+    round-off."""
 
     def __init__(self, effects, corrected: bool):
         self.effects = effects
@@ -276,12 +279,19 @@ class EffectTable:
         """(n_effects,) effects [SI] for q (N,), positions (floats) [m] and forces
         [N, + down]."""
         if positions != self._key:
-            n = len(positions)
-            batch = np.tile(np.array(positions, dtype=float), (n, 1))
-            self._b = self.effects.response(np.zeros((n, q.size)), batch, np.eye(n),
-                                            corrected=self.corrected)
+            self._b = self._unit_force_effects(positions)
             self._key = positions
         return self.effects.modal @ q + forces @ self._b
+
+    def _unit_force_effects(self, positions: tuple) -> np.ndarray:
+        """B (len(positions), n_effects): the effects of a unit downward force at
+        each position with q = 0."""
+        effects = self.effects
+        if not self.corrected:
+            return np.zeros((len(positions), effects.modal.shape[0]))
+        basis = effects.basis
+        return effects.influence(positions) \
+            + (basis.shapes(positions) / basis.omega**2) @ effects.modal.T
 
 
 class BridgeStepper(_Holder):

@@ -325,3 +325,21 @@ def test_dynamic_moments_converge_with_modes_only_with_the_correction():
     assert np.all(err[10][:2] < 5e-3), err[10]
     assert err[10][2] > 0.03 and err[10][3] > 0.01, err[10]
     assert np.all(err[20][2:] < err[10][2:]), (err[10], err[20])
+
+
+def test_influence_of_a_tuple_of_points_is_the_array_path_bit_for_bit():
+    """The scalar path of the influence lines (a co-simulation step's few points,
+    on the deck, off it, on element ends and in elements that own a moment) gives
+    the array path's numbers exactly."""
+    import numpy as np
+    from vbi_cosim.core.load_effects import load_effects
+    from vbi_cosim.core.modal import modal_basis
+    from vbi_cosim.core.presets import continuous_3
+    bridge = continuous_3().bridge
+    effects = load_effects(bridge, modal_basis(bridge))
+    nodes = effects.basis.nodes
+    points = (-1.0, 0.0, float(nodes[7]), 0.5 * float(nodes[3] + nodes[4]),
+              bridge.midspans[1], bridge.midspans[1] + 0.3, bridge.supports[1] - 0.3,
+              bridge.supports[1], bridge.span, bridge.span + 2.0)
+    np.testing.assert_array_equal(effects.influence(points),
+                                  effects.influence(np.array(points)))

@@ -243,15 +243,34 @@ def _point_coordinates(x: float, span: float, elements: int, nodes=None) -> tupl
 _ELEMENT_DOFS = np.arange(4)
 
 
-def hermite_interpolate(nodal: np.ndarray, x, span: float, elements: int, nodes=None,
-                        derivative: bool = False) -> np.ndarray:
-    """Hermite interpolation of nodal fields [w, w'] (2 (elements + 1), K) at points
-    x (or its x-derivative), shape x.shape + (K,); zero off the deck.
+def shape_functions_at(x, span: float, elements: int, nodes=None,
+                       derivative: bool = False) -> tuple:
+    """(on, e, f) of points x [m]: on the deck [0, span] or not, the element e each
+    lies in, and the Hermite shape functions (``derivative``: their x-derivatives)
+    there, f of shape x.shape + (4,); off the deck e and f are those of some
+    element, for the caller to zero.
 
     x given as a tuple of Python floats (the few contact points of a
     co-simulation step) is located and its shape functions evaluated with
     scalar arithmetic, the same operations as for an array (equal bit for bit),
     at a fraction of the cost of array calls on a few points."""
+    if type(x) is tuple:
+        located = [_point_coordinates(float(v), span, elements, nodes) for v in x]
+        on = np.array([p[0] for p in located], dtype=bool)
+        e = np.array([p[1] for p in located], dtype=np.intp)
+        f = np.array([_hermite_columns(p[2], p[3], derivative) for p in located],
+                     dtype=float).reshape(len(x), 4)
+        return on, e, f
+    on, e, xi, le = element_coordinates(x, span, elements, nodes)
+    return on, e, hermite_functions(xi, le, derivative)
+
+
+def hermite_interpolate(nodal: np.ndarray, x, span: float, elements: int, nodes=None,
+                        derivative: bool = False) -> np.ndarray:
+    """Hermite interpolation of nodal fields [w, w'] (2 (elements + 1), K) at points
+    x (or its x-derivative), shape x.shape + (K,); zero off the deck. x may be a
+    tuple of Python floats (located with scalar arithmetic, as in
+    :func:`shape_functions_at`; equal bit for bit)."""
     if type(x) is tuple:
         return _interpolate_points(nodal, x, span, elements, nodes, derivative)
     on, e, xi, le = element_coordinates(x, span, elements, nodes)

@@ -100,11 +100,11 @@ class LoadEffects:
 
     def influence(self, x) -> np.ndarray:
         """G(x): each static effect of a unit downward force at x [m], x.shape +
-        (n_effects,); zero for x off the deck."""
+        (n_effects,); zero for x off the deck. x may be a tuple of Python floats
+        (the scalar path of ``beam.shape_functions_at``)."""
         b = self.basis
         g = -beam.hermite_interpolate(self.adjoint, x, b.span, b.elements, b.nodes)
-        on, e, xi, le = beam.element_coordinates(x, b.span, b.elements, b.nodes)
-        n, _ = beam.hermite(xi, le)                         # (..., 4)
+        on, e, n = beam.shape_functions_at(x, b.span, b.elements, b.nodes)   # (..., 4)
         has = self.own_element >= 0
         mine = (e[..., None] == self.own_element) & has & on[..., None]
         own = n[..., self.own_dof]                          # (..., n_effects)
