@@ -28,7 +28,8 @@ from .core.presets import VEHICLE_PRESETS, preset, preset_name, vehicle_preset
 from .metrics import speed_kmh
 
 __all__ = ["GIRDER_KEYS", "ConfigError", "VEHICLE_CONFIG_MODELS", "bridge_to_dict",
-           "load_config", "read_toml", "resolve_scenario", "road_class_name",
+           "load_config", "profile_roughness", "profile_warning", "read_toml",
+           "resolve_scenario", "road_class_name",
            "scenario_from_dict", "scenario_to_dict", "scenario_to_toml", "toml_value",
            "traffic_from_list", "traffic_to_list", "user_message", "vehicle_to_dict"]
 
@@ -548,14 +549,24 @@ def bridge_to_dict(b: Bridge) -> dict:
     return out
 
 
-def scenario_to_toml(s: Scenario) -> str:
+_BRIDGE_EXAMPLES = {"spans": "[25.0, 25.0]",
+                    "segments": "[{from = 20.0, to = 30.0, flexural_rigidity = 5e10, "
+                                "mass_per_length = 12000.0}]",
+                    "end_supports": '"pinned"', "modes_file": '"modes.csv"'}
+"""An example value of each girder key a simple span leaves out, shown commented."""
+
+
+def scenario_to_toml(s: Scenario, presets: bool = True) -> str:
     """The scenario as TOML, each key's unit in a comment beside it; a measured
-    profile is written as ``profile``, else the key is shown commented out. A
-    preset vehicle's description and citation open ``[vehicle]`` as comments; a
-    planar vehicle's bodies and axles follow as ``[[vehicle.bodies]]`` and
-    ``[[vehicle.bodies.axles]]`` tables."""
+    profile is written as ``profile``, else the key is shown commented out, as are
+    the girder keys a simple span does not use (``spans``, ``segments``,
+    ``end_supports``, ``modes_file``, with example values). A preset vehicle's
+    description and citation open ``[vehicle]`` as comments; ``presets=False``
+    writes it with all its fields instead of ``preset = NAME``; a planar vehicle's
+    bodies and axles follow as ``[[vehicle.bodies]]`` and ``[[vehicle.bodies.axles]]``
+    tables."""
     lines = ["# vbi-cosim scenario: SI units except run.speed_kmh [km/h]"]
-    for section, values in scenario_to_dict(s).items():
+    for section, values in scenario_to_dict(s, presets=presets).items():
         if section == _TRAFFIC:
             lines += _traffic_toml(values)
             continue
@@ -566,6 +577,9 @@ def scenario_to_toml(s: Scenario) -> str:
                   if not (section == "vehicle" and k == "bodies")]
         if section == "road" and "profile" not in values:
             lines.append(_with_unit('# profile = "measured.csv"', "profile"))
+        if section == "bridge":
+            lines += [_with_unit(f"# {k} = {example}", k)
+                      for k, example in _BRIDGE_EXAMPLES.items() if k not in values]
         for body in values.get("bodies", []) if section == "vehicle" else []:
             lines.append("\n[[vehicle.bodies]]")
             lines += [_with_unit(f"{k} = {toml_value(v)}", k) for k, v in body.items()
@@ -599,6 +613,57 @@ def _preset_comments(name: str | None) -> list:
 def _with_unit(line: str, key: str) -> str:
     unit = UNITS.get(key)
     return line if unit is None else f"{line:<44} # {unit}"
+
+
+ISO_GD_MAX = 4 * 131072e-6
+"""The upper limit of ISO 8608's roughest class, H: Gd(n0) [m^3]."""
+FAR_OUTSIDE = 4.0
+"""A measured profile rougher than ``FAR_OUTSIDE`` times ``ISO_GD_MAX`` is warned of."""
+
+
+DIFFERENCE_GAIN = 0.7737
+"""2 * integral_0^1/2 sinc(u)^2 du: the variance of the difference quotient of a
+white slope sampled at dx (band 0 .. 1/(2 dx)) over the slope's own variance."""
+
+
+def profile_roughness(x, elevation) -> float:
+    """An estimate of Gd(n0) [m^3] of a profile sampled at x [m]: with ISO 8608's
+    Gd(n) = Gd(n0) (n/n0)^-2 the slope dr/dx is white, of PSD (2 pi n0)^2 Gd(n0), so
+    its variance up to the Nyquist frequency 1/(2 dx) gives Gd(n0) = 2 dx var(slope)
+    / (2 pi n0)^2 (dx the median spacing), the slope taken as the difference
+    quotient of neighbouring samples, which averages it over dx: its variance is
+    ``DIFFERENCE_GAIN`` times the slope's. A profile whose content stops below the
+    Nyquist frequency comes out lower: the estimate errs on the smooth side."""
+    import numpy as np
+
+    from .core.road import N0
+    x = np.asarray(x, dtype=float)
+    r = np.asarray(elevation, dtype=float)
+    dx = np.diff(x)
+    slope = np.diff(r) / dx
+    return float(2.0 * np.median(dx) * np.var(slope)
+                 / (DIFFERENCE_GAIN * (2.0 * math.pi * N0) ** 2))
+
+
+def profile_warning(path: str) -> str | None:
+    """A warning (one line) when the measured profile ``path`` is far outside ISO
+    8608: its roughness (``profile_roughness``) more than ``FAR_OUTSIDE`` times class
+    H's upper limit, which is what elevations written in mm but read in m give; None
+    otherwise. Raises as ``road.measured_profile``."""
+    import numpy as np
+
+    from .core.road import measured_profile
+    p = measured_profile(path)
+    gd = profile_roughness(p.x, p.elevation_samples)
+    if gd <= FAR_OUTSIDE * ISO_GD_MAX:
+        return None
+    r = np.asarray(p.elevation_samples)
+    trend = np.polyval(np.polyfit(p.x, r, 1), p.x)
+    return (f"[road] profile {path!r}: roughness Gd(n0) ~ {gd:.3g} m^3 (from its slopes), "
+            f"{gd / ISO_GD_MAX:.3g} x the upper limit of ISO 8608's roughest class H "
+            f"({ISO_GD_MAX:g} m^3), elevations within {np.min(r - trend):+.3g} .. "
+            f"{np.max(r - trend):+.3g} m of their trend: the columns are read as x [m], "
+            "elevation [m] (a file in mm gives 1000 x the elevations)")
 
 
 def resolve_scenario(config: str | None = None, preset_name: str = "teesta") -> Scenario:

@@ -13,7 +13,8 @@ from .core.results import Result
 
 __all__ = ["EFFECTS_CORRECTED", "EFFECTS_IMPORTED", "axle_summary", "contact_force_increase",
            "deflection_maxima", "force_maxima", "impact_factors", "max_deflection",
-           "point_effects", "speed_kmh", "summary", "wheel_lift_off", "wheel_names"]
+           "point_effects", "speed_kmh", "summary", "wheel_flights", "wheel_lift_off",
+           "wheel_names"]
 
 EFFECTS_CORRECTED = ("mode-acceleration: the exact FE static response to the contact "
                      "forces plus the modal dynamic remainder (load_effects)")
@@ -78,6 +79,62 @@ def wheel_lift_off(result: Result) -> dict:
         else:
             neg = np.flatnonzero(np.asarray(result[f"{w}_force"]) < 0.0)
         out[w] = float(result.t[neg[0]]) if neg.size else None
+    return out
+
+
+CONTACT_EVENTS = "contact_events"
+"""The Result field of located contact switches: ``info[CONTACT_EVENTS]`` =
+[(time [s], wheel name, ``"lift-off"`` or ``"touchdown"``), ...] in time order (the
+unilateral solvers'). ``wheel_flights`` reads it when a result carries it and
+otherwise falls back to the ``<wheel>_contact`` samples."""
+
+
+def wheel_flights(result: Result) -> dict | None:
+    """Per wheel (front to rear) its flights with unilateral tyres: ``lift_off_s``
+    and ``touchdown_s`` (lists of times [s], a touchdown None for a flight still
+    going at the end of the run), ``airborne_s`` (total time in the air [s]) and
+    ``times_from``: ``located events`` (``info[CONTACT_EVENTS]``, the solver's
+    located switching instants) or ``contact samples`` (the ``<wheel>_contact``
+    arrays, else, for a unilateral run without them such as a co-simulation's, the
+    contact forces, exactly 0 while airborne: a flight from the first sample off
+    the road to the first sample back on it, so to the step resolution). None for
+    a run without unilateral contact (linear tyres, moving loads)."""
+    names = wheel_names(result)
+    events = result.info.get(CONTACT_EVENTS)
+    samples = {w: f"{w}_contact" for w in names}
+    if not all(k in result for k in samples.values()) \
+            and result.info.get("contact") == "unilateral":
+        samples = {w: f"{w}_force" for w in names}
+    if events is not None:
+        source = "located events"
+        switches = {w: [(float(t), kind) for t, wheel, kind in events if wheel == w]
+                    for w in names}
+    elif all(k in result for k in samples.values()):
+        source = "contact samples"
+        switches = {}
+        for w in names:
+            on = np.asarray(result[samples[w]]) > (0.5 if samples[w].endswith("_contact")
+                                                   else 0.0)
+            flips = np.flatnonzero(on[1:] != on[:-1]) + 1
+            switches[w] = [(float(result.t[k]), "touchdown" if on[k] else "lift-off")
+                           for k in flips]
+            if on.size and not on[0]:
+                switches[w].insert(0, (float(result.t[0]), "lift-off"))
+    else:
+        return None
+    end = float(result.t[-1])
+    out = {}
+    for w in names:
+        lifts, downs = [], []
+        for t, kind in switches[w]:
+            if kind == "lift-off":
+                lifts.append(t)
+                downs.append(None)
+            elif lifts and downs[-1] is None:
+                downs[-1] = t
+        airborne = sum((end if d is None else d) - t for t, d in zip(lifts, downs))
+        out[w] = {"lift_off_s": lifts, "touchdown_s": downs, "airborne_s": float(airborne),
+                  "times_from": source}
     return out
 
 
@@ -163,6 +220,7 @@ def summary(result: Result, static: Result, crossing=None) -> dict:
         "contact_force_increase": contact_force_increase(result),
         "wheel_lift_off": any(v is not None for v in lift.values()),
         "wheel_lift_off_time_s": lift,
+        "wheel_flights": wheel_flights(result),
         "axles": axle_summary(result),
         "success": bool(result.success),
         "message": result.message,

@@ -97,3 +97,22 @@ def test_help_names_the_fmu_cache_the_config_default_and_the_presets(capsys):
         assert "default: teesta" not in actions["config"].help
         for name in PRESETS:
             assert name in actions["preset"].help, (command, name)
+
+
+def test_config_shows_the_girder_keys_a_simple_span_leaves_out(capsys):
+    rc, out, _ = cli(capsys, "config")
+    assert rc == 0
+    bridge = out[out.index("[bridge]"):out.index("[vehicle]")]
+    for key in ("spans", "segments", "end_supports", "modes_file"):
+        assert f"# {key} = " in bridge, key
+
+
+def test_config_tables_prints_a_preset_vehicle_to_edit(tmp_path, capsys):
+    from vbi_cosim.config import load_config
+    from vbi_cosim.core.presets import teesta, vehicle_preset
+    rc, out, err = cli(capsys, "config", "--vehicle", "eu-5-axle", "--tables")
+    assert rc == 0, err
+    assert 'preset = "eu-5-axle"' not in out and "[[vehicle.bodies.axles]]" in out
+    path = tmp_path / "truck.toml"
+    path.write_text(out)
+    assert load_config(str(path), teesta()).vehicle == vehicle_preset("eu-5-axle")

@@ -34,7 +34,12 @@ def test_time_and_memory_scale_with_the_realisations(write_config):
     s = rough.scenario
     # per realisation: the sampled profile and the road under 2 wheels at every step
     per_run = 8.0 * (1 / (s.road.wavenumber_min * s.road.sample_spacing) + 4 * step_count(s))
-    assert est.case_bytes(rough, 1000) == pytest.approx(1000 * per_run)
+    # and, once, the composed step operators: p steps of (p n_out + m) x (m + 1 +
+    # (p + 1) n_in) with m = 2 (4 + 3 modes), n_out = midspan + 2 x 2 wheels + the
+    # simple span's 4 load effects, one input per wheel
+    p, m, n_out, n_in = est.march_sizes(s)["p"], 14, 9, 2
+    operators = 8.0 * step_count(s) * (p * n_out + m) * (m + 1 + (p + 1) * n_in) / p
+    assert est.case_bytes(rough, 1000) == pytest.approx(1000 * per_run + operators)
 
 
 def test_absurd_request_refused_in_one_line_naming_the_estimate(tmp_path, capsys):

@@ -187,8 +187,9 @@ def test_config_prints_the_traffic_keys(capsys):
     study = lines[next(i for i, x in enumerate(lines) if x.startswith("[study]")):]
     keys = {x.split("=")[0].strip(): x for x in study if "=" in x}
     assert keys["traffic"].split("#")[0].strip() == "traffic = true"
-    assert keys["traffic_realisations"].split("#")[0].strip() == "traffic_realisations = 100"
-    assert "#" in keys["traffic"] and "per traffic case" in keys["traffic_realisations"]
+    # not given: the traffic cases run --realisations; shown commented (TOML has no None)
+    assert keys["# traffic_realisations"].startswith("# traffic_realisations = 100 ")
+    assert "#" in keys["traffic"] and "per traffic case" in keys["# traffic_realisations"]
 
 
 def test_lifted_traffic_runs_are_unilateral_crossings(write_config):

@@ -39,6 +39,13 @@ def run(args) -> int:
     from .options import output_folder
 
     scenario = scenario_from_args_checked(args)
+    if scenario.road.profile is not None:
+        import sys
+
+        from vbi_cosim.config import profile_warning
+        warning = profile_warning(scenario.road.profile)
+        if warning:
+            print(f"vbi-cosim simulate: warning: {warning}", file=sys.stderr)
     options = {k: getattr(args, k) for k in COSIM_OPTIONS if getattr(args, k) is not None}
     if options and scenario.run.method != "cosim":
         raise ValueError(f"--{next(iter(options)).replace('_', '-')}: only with --method cosim")
@@ -107,27 +114,34 @@ def scenario_from_args_checked(args):
 
 
 def contact_facts(result) -> dict:
-    """``contact`` (``unilateral``, ``linear``, None for moving loads), ``lift_offs``
-    and ``lift_off_wheels`` (front to rear) of a run. With unilateral tyres a
-    lift-off is a wheel leaving the road; with linear tyres the count is of the
-    times a contact force turned negative (the tyre pulled the deck up)."""
+    """What the wheels did, by tyre contact: ``contact`` (``unilateral``,
+    ``linear``, None for moving loads); unilateral: ``lift_offs`` (flights) and
+    ``lift_off_wheels`` (front to rear, from ``metrics.wheel_flights``: the located
+    events or, for a result without them such as the co-simulation's, the contact
+    samples); linear: ``negative_force_episodes`` (the times a contact force turned
+    negative: the tyre pulled the deck up, no wheel left the road) and
+    ``negative_force_wheels``."""
     import numpy as np
+
+    from vbi_cosim.metrics import wheel_flights
     info = result.info
-    # a coupled run whose solver does not say has the linear tyre (the FMUs' today)
+    # a coupled run whose solver does not say has the linear tyre
     contact = info.get("contact") or ("linear" if info.get("vbi", True) else None)
     names = list(info.get("wheel_names", []))
     if contact == "unilateral":
-        lifted = {w for _, w, kind in info.get("contact_events", ()) if kind == "lift-off"}
-        return {"contact": contact, "lift_offs": int(info.get("lift_offs", 0)),
-                "lift_off_wheels": [w for w in names if w in lifted]}
+        flights = wheel_flights(result) or {}
+        lifted = [w for w in names if flights.get(w, {}).get("lift_off_s")]
+        count = sum(len(flights[w]["lift_off_s"]) for w in lifted)
+        return {"contact": contact, "lift_offs": int(info.get("lift_offs", count)),
+                "lift_off_wheels": lifted}
     if contact is None:
-        return {"contact": None, "lift_offs": 0, "lift_off_wheels": []}
+        return {"contact": None}
     counts = {}
     for w in names:
         pulling = np.asarray(result[f"{w}_force"]) < 0.0
         counts[w] = int(np.count_nonzero(pulling[1:] & ~pulling[:-1]) + pulling[0])
-    return {"contact": contact, "lift_offs": sum(counts.values()),
-            "lift_off_wheels": [w for w in names if counts[w]]}
+    return {"contact": contact, "negative_force_episodes": sum(counts.values()),
+            "negative_force_wheels": [w for w in names if counts[w]]}
 
 
 def format_summary(info: dict) -> str:
@@ -186,8 +200,13 @@ def _lift_off_lines(info: dict) -> list:
         n = info.get("lift_offs", 0)
         if not n:
             return ["no wheel lifted off"]
-        return [f"{n} lift-off{'s' if n != 1 else ''} (wheels {wheels}): the wheels flew "
-                "and touched down again; the IM includes the flight (unilateral contact)"]
+        flights = info.get("wheel_flights") or {}
+        air = sum(f["airborne_s"] for f in flights.values())
+        how = next((f["times_from"] for f in flights.values()), "")
+        airborne = f", {air:.4g} s airborne in all from the {how}" if flights else ""
+        return [f"{n} lift-off{'s' if n != 1 else ''} (wheels {wheels}{airborne}): the "
+                "wheels flew and touched down again; the IM includes the flight "
+                "(unilateral contact)"]
     if info["wheel_lift_off"]:
         times = {k: v for k, v in info["wheel_lift_off_time_s"].items() if v is not None}
         return ["WARNING: wheel lift-off (negative contact force) at "

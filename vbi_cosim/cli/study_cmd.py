@@ -20,7 +20,9 @@ def register(sub) -> None:
                                         "preset's, a [study] section the study settings "
                                         "(speeds, classes, realisations, ...)")
     p.add_argument("--realisations", type=int, metavar="N",
-                   help="roughness realisations per rough scenario (default 100)")
+                   help="roughness realisations per rough scenario and, unless "
+                        "--traffic-realisations or [study] traffic_realisations is given, "
+                        "per traffic case (default 100)")
     p.add_argument("--seed", type=int, help="base seed of the realisations (default 2021)")
     p.add_argument("--workers", type=int, metavar="N",
                    help="worker processes (default: all cores; 1 = in this process)")
@@ -39,7 +41,8 @@ def register(sub) -> None:
                    help="leave out the traffic case (convoys of 2-4 vehicles, a meeting "
                         "of two at midspan)")
     p.add_argument("--traffic-realisations", type=int, metavar="N",
-                   help="roughness realisations per traffic case (default 100)")
+                   help="roughness realisations per traffic case (default: those of "
+                        "--realisations)")
     p.add_argument("--paper-hypotheses", type=int, nargs="?", const=30, default=None,
                    metavar="N",
                    help="also test the hypotheses for the gap to the paper (printed "

@@ -145,8 +145,10 @@ def im_wheels_table(res: Results, settings) -> Table:
 
 def im_midspan_table(res: Results, settings) -> Table:
     """Midspan IM (%) vs speed: rough deck (mean, std, char) and smooth deck."""
-    t = Table("im_midspan", f"IM at midspan vs speed, class {settings.speed_class} and "
-              "smooth deck", ["speed [km/h]"] + _series_columns(f"class {settings.speed_class}")
+    t = Table("im_midspan", f"IM at the reference midspan (the middle of the longest "
+              f"span; deflection as the plain modal sum) vs speed, class "
+              f"{settings.speed_class} and smooth deck",
+              ["speed [km/h]"] + _series_columns(f"class {settings.speed_class}")
               + ["smooth deck [%]"])
     for v in settings.speeds_kmh:
         d = res.stat("default", "rough", settings.speed_class, v, "im_midspan")
@@ -268,7 +270,10 @@ def codes_table(scenario) -> Table:
     f1 = codes.first_frequency_hz(b)
     t = Table("design_codes", f"Design-code dynamic allowances (span {span:g} m, f1 = "
               f"{f1:.2f} Hz, {codes.axle_count(scenario.vehicle)} axles)",
-              ["code", "allowance [%]", "rule"])
+              ["code", "allowance [%]", "rule"],
+              note="" if b.is_simple else "These are the values for the deflection of "
+              "the reference midspan; the allowance for each effect at each point "
+              "(per-effect length and frequency) is in tables im_governing and im_points.")
     for name, value in codes.reference_code_values(scenario).items():
         t.add(name, 100 * value, codes.RULES[name])
     return t

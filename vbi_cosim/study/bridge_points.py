@@ -166,6 +166,152 @@ def effect_impact_factors(case: dict) -> dict:
     return out
 
 
+# --- governing values -------------------------------------------------------------------
+
+GROUPS = ("deflection", "sagging moment", "hogging moment", "reaction")
+"""The effects whose governing value the study reports: a moment point is sagging
+or hogging by the sign of its larger static extreme (a pier's moment hogs)."""
+
+
+def effect_group(effect: str, s_max: float, s_min: float) -> str:
+    """The ``GROUPS`` entry of an effect at a point from its static extremes."""
+    if effect == "moment":
+        return "hogging moment" if abs(s_min) > abs(s_max) else "sagging moment"
+    return effect
+
+
+def point_values(case: dict) -> list:
+    """Per output point and effect of a case result with ``case_effects`` entries:
+    ``group``, ``point``, ``x_m``, ``effect``, ``key``, ``static`` (the static extreme
+    of the governing sign, signed SI), ``dynamic`` (``describe`` of the magnitudes of
+    the dynamic extremes of that sign over the realisations, SI) and ``im``
+    (``describe`` of the IMs, fractions); [] without load effects. A point whose
+    effect is zero under the static loads (nothing to divide by) is left out."""
+    static = case.get("static_effects") or {}
+    records = case.get("effect_records") or []
+    if not static or not records:
+        return []
+    out = []
+    for p, e, key in _point_effects(case):
+        s_max, s_min = static[key]
+        down = abs(s_min) > abs(s_max)
+        s = s_min if down else s_max
+        if s == 0.0:
+            continue
+        dyn = [abs(rec[key][1] if down else rec[key][0]) for rec in records]
+        ims = [governing_ratio(rec[key][0], rec[key][1], s_max, s_min) for rec in records]
+        out.append({"group": effect_group(e, s_max, s_min), "point": p["name"],
+                    "x_m": float(p["x_m"]), "effect": e, "key": key, "static": s,
+                    "dynamic": describe(dyn), "im": describe(ims)})
+    return out
+
+
+def governing_values(case: dict) -> dict:
+    """{group: entry} of a case result (``GROUPS`` order, the groups its bridge
+    has): the governing value of each effect over all output points, the point
+    whose characteristic dynamic extreme (mean + 1.645 std of the magnitudes over
+    the realisations) is largest, as a ``point_values`` entry, plus ``largest_im``:
+    the entry of the group's largest characteristic IM (it may be another point,
+    where the effect is smaller). {} without load effects."""
+    by_group: dict = {}
+    for entry in point_values(case):
+        by_group.setdefault(entry["group"], []).append(entry)
+    out = {}
+    for g in GROUPS:
+        entries = by_group.get(g)
+        if entries:
+            top = max(entries, key=lambda x: x["dynamic"]["char"])
+            out[g] = dict(top, largest_im=max(entries, key=lambda x: x["im"]["char"]))
+    return out
+
+
+def scaled(entry: dict, value: float) -> tuple[float, str]:
+    """(value in the report's unit, unit) of an effect's SI value."""
+    unit, scale = EFFECT_SCALE[entry["effect"]]
+    return scale * value, unit
+
+
+def value_text(entry: dict, value: float) -> str:
+    """An effect's SI value in the report's unit, to about four figures:
+    ``2.731 mm``, ``1620 kN m``."""
+    x, unit = scaled(entry, value)
+    digits = 0 if abs(x) >= 100 else 1 if abs(x) >= 10 else 3
+    return f"{x:.{digits}f} {unit}"
+
+
+def where(entry: dict) -> str:
+    """``midspan_2 (x = 37.5 m)``."""
+    return f"{entry['point']} (x = {entry['x_m']:g} m)"
+
+
+def speed_series_governing(res, settings) -> list:
+    """[(speed, {group: entry})] of the speed series (default variant, rough, the
+    series' class), speeds without load effects left out."""
+    out = []
+    for v in settings.speeds_kmh:
+        c = res.get("default", "rough", settings.speed_class, v)
+        g = governing_values(c) if c else {}
+        if g:
+            out.append((v, g))
+    return out
+
+
+def governing_over_speeds(series: list) -> dict:
+    """{group: (speed, entry)}: per group the speed of the largest characteristic
+    governing value of ``speed_series_governing``."""
+    out = {}
+    for v, groups in series:
+        for g, entry in groups.items():
+            if g not in out or entry["dynamic"]["char"] > out[g][1]["dynamic"]["char"]:
+                out[g] = (v, entry)
+    return {g: out[g] for g in GROUPS if g in out}
+
+
+def governing_table(res, settings, base) -> Table | None:
+    """The governing value of each effect (``governing_values``) vs speed on the
+    speed series' class (default variant): where it occurs, its static and
+    characteristic dynamic value, its IM (mean, std, char), the smooth deck's IM at
+    the same point, the group's largest characteristic IM and its point, and the
+    design-code allowances for the governing point's effect
+    (``codes.effect_code_values``). None without load effects."""
+    series = speed_series_governing(res, settings)
+    if not series:
+        return None
+    values = codes.effect_code_values(base.bridge, output_points(base.bridge),
+                                      codes.axle_count(base.vehicle))
+    t = Table("im_governing", f"Governing value of each effect over all output points vs "
+              f"speed, class {settings.speed_class}: where it occurs, its IM and the "
+              "design-code allowances for that effect",
+              ["speed [km/h]", "effect", "point", "x [m]", "unit", "static",
+               "dynamic char", "n", "IM mean [%]", "IM std [%]", "IM char [%]",
+               "smooth deck IM [%]", "largest IM char [%]", "largest IM at",
+               "AASHTO Std [%]", "AASHTO LRFD [%]", "CSA S6 [%]", "JTG [%]"],
+              digits={"static": 3, "dynamic char": 3, "IM std [%]": 2})
+    for v, groups in series:
+        smooth = res.get("default", "smooth", "none", v)
+        smooth_points = {e["key"]: e for e in point_values(smooth)} if smooth else {}
+        for g, e in groups.items():
+            static, unit = scaled(e, e["static"])
+            dyn, _ = scaled(e, e["dynamic"]["char"])
+            sm = smooth_points.get(e["key"])
+            top = e["largest_im"]
+            code = values.get(e["key"], {})
+            t.add(v, g, e["point"], e["x_m"], unit, abs(static), dyn, e["im"]["n"],
+                  100 * e["im"]["mean"], 100 * e["im"]["std"], 100 * e["im"]["char"],
+                  None if sm is None else 100 * sm["im"]["mean"], 100 * top["im"]["char"],
+                  top["point"], *(None if n not in code else 100 * code[n] for n in
+                                  ("AASHTO Standard", "AASHTO LRFD", "CSA S6",
+                                   "JTG D60-2015")))
+    t.note = ("Governing value = the largest characteristic dynamic extreme (mean + 1.645 "
+              "std of the magnitudes over the realisations) of the effect's governing sign "
+              "over every output point (every midspan, every support); static and "
+              "dynamic as magnitudes, in mm, kN m and kN. Its IM is the IM at that point; "
+              "the largest IM of the effect may occur at another point, where the effect "
+              "itself is smaller: it is given beside it. Per-point values: table "
+              "im_points.")
+    return t
+
+
 # --- tables ---------------------------------------------------------------------------
 
 def _point_effects(case: dict):
@@ -294,9 +440,10 @@ def convergence_table(base) -> Table | None:
 
 
 def tables(res, settings, base) -> dict:
-    """The study's bridge tables (``im_points``, ``moment_convergence``) by name,
-    those that apply."""
-    out = [points_im_table(res, settings, base), convergence_table(base)]
+    """The study's bridge tables (``im_governing``, ``im_points``,
+    ``moment_convergence``) by name, those that apply."""
+    out = [governing_table(res, settings, base), points_im_table(res, settings, base),
+           convergence_table(base)]
     return {t.name: t for t in out if t is not None}
 
 

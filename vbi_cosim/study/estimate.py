@@ -1,12 +1,19 @@
 """What a study will cost before it runs: crossings, run time and memory, and a
 refusal of a request this machine cannot hold.
 
-The run time follows a cost model of the batched solver measured on a 2-core
-machine (per time step: a fixed overhead, the step operators ~ n^3 and the march
-of the realisations ~ n^2 R for n = vehicle DOFs + modes), the memory the arrays a
-case holds at once (the road profiles and the road under the wheels of every
-realisation) and the records kept of every crossing. Both are estimates, to the
-factor of a few, meant to catch a long or impossible run before it starts.
+Run time: a cost model of the batched solver per case (``case_seconds``, the CPU
+time of one single-threaded process: a fixed set-up, and per time step the
+composition of its step operators and the march of every realisation through
+them, both counted in multiply-adds of the products the solver forms, from its
+own block size ``montecarlo.operators.block_shape``), spread over the workers and
+slowed by the machine's load (``contention``: the 1-minute load average and the
+study's own workers sharing the cores). Calibrated on a 2-core machine under a
+load of ~5 (other jobs): per case, the CPU time of ``runner.run_case`` with one
+BLAS thread at 20 and 100 realisations, the two-span 25 + 25 m girder with the
+5-axle truck (single, convoys of 2-4, meeting, 18-42 DOFs) and the Teesta
+half-car; the model's CPU time is within 1.3x of each. Memory: the arrays a case
+holds at once (the road profiles and the road under the wheels of every
+realisation, the composed step operators) and the records kept of every crossing.
 """
 from __future__ import annotations
 
@@ -14,15 +21,20 @@ import os
 from dataclasses import dataclass
 
 from ..core.crossing import step_count
+from ..core.load_effects import output_points
 from ..core.vehicle import vehicle_model
 from .scenarios import Case
 
-STEP_OVERHEAD_S = 3e-5
+CASE_S = 0.05
+"""Set-up of a case (crossing, modal basis, static crossing, load effects) [s]."""
+STEP_S = 3e-6
 """Fixed cost of one time step of a batched case [s]."""
-OPERATOR_S_PER_N3 = 2.5e-8
-"""Cost of the step operators per time step and n^3 [s]."""
-MARCH_S_PER_N2 = 1.0e-9
-"""Cost of the march per time step, n^2 and realisation [s]."""
+MOVING_LOADS_S_PER_STEP = 1.5e-5
+"""A crossing of moving forces (independent modal equations), per step [s]."""
+COMPOSE_S_PER_MADD = 1.7e-10
+"""Composing the step operators: per multiply-add [s] (~6 G/s on one thread)."""
+MARCH_S_PER_MADD = 0.9e-10
+"""Marching the realisations: per multiply-add [s]."""
 COSIM_S_PER_STEP = 2e-4
 """Cost of one co-simulation macro step with the FMUs [s]."""
 RECORD_BYTES = 4000
@@ -68,39 +80,107 @@ def _vehicle_sizes(s) -> tuple[int, int]:
     return sum(m.n_dof for m in models), sum(m.n_wheels for m in models)
 
 
-def _runs(case: Case, realisations: int | None) -> int:
-    return realisations if case.kind == "rough" and realisations else len(case.seeds)
+def _runs(case: Case, realisations) -> int:
+    """The crossings of a case: ``realisations`` (an int for the rough cases, or a
+    pair: rough, traffic) in place of its seeds where given."""
+    rough, traffic = realisations if isinstance(realisations, tuple) else \
+        (realisations, None)
+    if case.kind == "rough" and rough:
+        return rough
+    if case.kind == "traffic" and traffic:
+        return traffic
+    return len(case.seeds)
 
 
-def case_seconds(case: Case, realisations: int | None = None) -> float:
-    """Estimated run time of one case [s] (with ``realisations`` in place of its
-    seeds if given)."""
+def march_sizes(s) -> dict:
+    """The sizes of the batched march of scenario ``s``: ``p`` steps per composed
+    product, the multiply-adds per time step of composing the operators
+    (``compose``) and of marching one realisation (``march``), and the floats of
+    the composed operators of one step (``floats``); as
+    ``montecarlo.operators.compose`` and ``march`` form them (state m = 2 (DOFs +
+    modes), n_out outputs = midspan, w and F per wheel, load effects; one input
+    per wheel)."""
+    from ..montecarlo.operators import BLOCK, block_shape
+    dofs, wheels = _vehicle_sizes(s)
+    m = 2 * (dofs + s.bridge.modes)
+    n_in = wheels
+    try:
+        effects = sum(len(p.effects) for p in output_points(s.bridge))
+    except ValueError:
+        effects = 0
+    n_out = 1 + 2 * wheels + effects
+    p, _ = block_shape(BLOCK, n_out, m, n_in, limit=None)
+    width = m + 1 + (p + 1) * n_in
+    return {"p": p,
+            "compose": (n_out + m) * (m + 1) * (m + 1 + (p / 2 + 1) * n_in),
+            "march": (p * n_out + m) * width / p,
+            "floats": (p * n_out + m) * width / p}
+
+
+def case_seconds(case: Case, realisations: int | tuple | None = None,
+                 composed: bool = False) -> float:
+    """Estimated CPU time of one case on one thread [s] (with ``realisations`` in
+    place of its seeds if given); ``composed``: its step operators are already
+    built (a smooth deck after the rough cases of its speed: the executor shares
+    them)."""
     s = case.scenario
     steps = step_count(s)
     if case.kind == "cosim":
-        return steps * COSIM_S_PER_STEP
-    n = s.bridge.modes + _vehicle_sizes(s)[0]
+        return CASE_S + steps * COSIM_S_PER_STEP
+    if case.kind == "moving-loads":
+        return CASE_S + steps * MOVING_LOADS_S_PER_STEP
+    z = march_sizes(s)
     r = _runs(case, realisations)
-    return steps * (STEP_OVERHEAD_S + OPERATOR_S_PER_N3 * n**3 + MARCH_S_PER_N2 * n**2 * r)
+    compose = 0.0 if composed else COMPOSE_S_PER_MADD * z["compose"]
+    return CASE_S + steps * (STEP_S + compose + MARCH_S_PER_MADD * z["march"] * r)
 
 
-def case_bytes(case: Case, realisations: int | None = None) -> float:
+def sharing_key(case: Case):
+    """Cases with the same key share their step operators (the executor's tasks:
+    one variant and speed with interaction), None for a case of its own."""
+    return (case.variant, case.speed_kmh) if case.kind in ("rough", "smooth") else None
+
+
+def case_bytes(case: Case, realisations: int | tuple | None = None) -> float:
     """Arrays a case holds at once [bytes]: per realisation its sampled profile and
-    the road under each wheel at every step."""
+    the road under each wheel at every step, and the composed step operators."""
     s = case.scenario
-    if case.kind not in ("rough", "traffic"):
+    if case.kind not in ("rough", "traffic", "smooth"):
         return 0.0
+    steps = step_count(s)
     profile = 1.0 / (s.road.wavenumber_min * s.road.sample_spacing)
     wheels = _vehicle_sizes(s)[1]
-    return 8.0 * _runs(case, realisations) * (profile + 2 * wheels * step_count(s))
+    operators = 8.0 * steps * march_sizes(s)["floats"]
+    return operators + 8.0 * _runs(case, realisations) * (profile + 2 * wheels * steps)
 
 
-def estimate(cases: list, workers: int, realisations: int | None = None) -> Estimate:
+def contention(workers: int, cores: int | None = None, load: float | None = None) -> float:
+    """How much slower than its CPU time a worker runs [-]: the other jobs' load
+    (the 1-minute load average) and the study's ``workers`` share the cores, each
+    process getting cores / (load + workers) of one when that is below 1."""
+    cores = cores or os.cpu_count() or 1
+    if load is None:
+        try:
+            load = os.getloadavg()[0]
+        except (OSError, AttributeError):
+            load = 0.0
+    return max(1.0, (load + workers) / cores)
+
+
+def estimate(cases: list, workers: int, realisations: int | tuple | None = None,
+             load: float | None = None) -> Estimate:
     """The cost of running ``cases`` on ``workers`` processes; ``realisations``: the
-    count per rough case if the cases were built with fewer seeds (a cheap probe)."""
+    count per rough case, or a pair (per rough case, per traffic case), if the cases
+    were built with fewer seeds (a cheap probe); ``load``: the load average of
+    other jobs (default: this machine's now)."""
     crossings = sum(_runs(c, realisations) for c in cases)
-    seconds = sum(case_seconds(c, realisations) for c in cases) / max(1, min(workers,
-                                                                             len(cases)))
+    built, cpu = set(), []
+    for c in cases:
+        key = sharing_key(c)
+        cpu.append(case_seconds(c, realisations, composed=key is not None and key in built))
+        built.add(key)
+    used = max(1, min(workers, len(cases)))
+    seconds = max(sum(cpu) / used, max(cpu, default=0.0)) * contention(used, load=load)
     largest = sorted((case_bytes(c, realisations) for c in cases), reverse=True)[:workers]
     return Estimate(crossings, seconds, sum(largest) + RECORD_BYTES * crossings, workers)
 

@@ -11,6 +11,9 @@ run as one task, so the batched solver builds its step operators once per speed;
 the co-simulation check, the longest single case, is submitted first. The single
 process executor still runs (and stores) case by case.
 
+Every case runs with single-threaded BLAS (``blas.single_threaded``): the study
+parallelises over processes, and BLAS threads inside them oversubscribe the cores.
+
 Executors (``scheduler``):
 - ``None``: ``concurrent.futures.ProcessPoolExecutor`` with ``workers`` processes
   (``workers == 1``: in this process, one case after the other);
@@ -28,6 +31,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from .. import io
+from .blas import single_threaded
 from .runner import run_case
 from .scenarios import Case
 
@@ -170,11 +174,13 @@ class _PointsRunner:
         self.points = points
 
     def one(self, case: Case, share: dict) -> dict:
-        return run_case(case, self.points, share=share)
+        with single_threaded():
+            return run_case(case, self.points, share=share)
 
     def __call__(self, task) -> list:
         share = {}
-        return [run_case(case, self.points, share=share) for case in task]
+        with single_threaded():
+            return [run_case(case, self.points, share=share) for case in task]
 
 
 def _cost(case: Case) -> float:

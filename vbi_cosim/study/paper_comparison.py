@@ -244,14 +244,21 @@ def explanation(res: Results, base, settings, hypotheses: bool = False) -> str:
             if r and r.get("records"):
                 k = sum(bool(x["lift_off"]) for x in r["records"])
                 lift.append(f"{c}: {k} of {len(r['records'])}")
+        contact = (res.get("default", "rough", cls, v80) or {}).get("contact") or "linear"
         lines.append(
             f"- **Contact forces.** On the smooth deck the front-wheel force rises only "
             f"{_fmt(f_smooth)} (from the deck's own motion); on class {cls} by "
             f"{_pm(f_front)}, the same order as the paper's Table 2 but lower. An "
-            "increase above 100 % means the force swings below zero in the next "
-            "half-cycle: the wheel leaves the deck, which the model (like the paper's) "
-            "does not represent (no unilateral contact); runs with a negative contact "
-            f"force at {v80:g} km/h, per class: {'; '.join(lift)} (flag `lift-off` in "
+            "increase above 100 % means the force would swing below zero in the next "
+            "half-cycle: the wheel leaves the deck. "
+            + ("Our default variant represents it (unilateral tyre contact: the wheel "
+               "flies and touches down again, see *Tyre contact and lift-off*); the "
+               "paper's linear tyre, like our paper variant's, would pull the deck up "
+               "instead. Runs in which a wheel lifted off"
+               if contact == "unilateral" else
+               "The linear tyre of this run, like the paper's, does not represent it (it "
+               "pulls the deck up); runs with a negative contact force")
+            + f" at {v80:g} km/h, per class: {'; '.join(lift)} (flag `lift-off` in "
             "realisations.csv)"
             + (f". The paper's D-E value ({paper.TABLE7_CLASS_FORCE['D-E'][1]:g} %) is in "
                "that regime and does not mention it." if "D-E" in settings.classes else "."))

@@ -214,7 +214,27 @@ def definitions(base, settings, res: analysis.Results) -> str:
 
 
 def summary(res: analysis.Results, settings) -> str:
-    """The headline: the largest characteristic IM of the speed series, and the codes."""
+    """The headline: the governing value of each effect over all output points
+    (``bridge_points.governing_values``) on the speed series, where and at which
+    speed it occurs and its IM, and the largest characteristic IM among them; for
+    a bridge without load effects the largest characteristic IM at midspan or
+    under a wheel."""
+    top = bridge_points.governing_over_speeds(
+        bridge_points.speed_series_governing(res, settings))
+    if top:
+        parts = []
+        for g, (v, e) in top.items():
+            dyn = bridge_points.value_text(e, e["dynamic"]["char"])
+            parts.append(f"{g} {dyn} at {bridge_points.where(e)}, {v:g} km/h "
+                         f"(IM {100 * e['im']['char']:.1f} %, mean {100 * e['im']['mean']:.1f} %)")
+        gv, ge = max(((v, e["largest_im"]) for v, e in top.values()),
+                     key=lambda x: x[1]["im"]["char"])
+        n = next(iter(top.values()))[1]["im"]["n"]
+        return (f"Governing values of the speed series (class {settings.speed_class}, "
+                f"characteristic = mean + 1.645 std over {n} realisations, over every "
+                "output point): " + "; ".join(parts) + ". Largest characteristic IM: "
+                f"{100 * ge['im']['char']:.1f} % ({ge['group']} at {ge['point']}, "
+                f"{gv:g} km/h).\n")
     best = None
     for v in settings.speeds_kmh:
         for resp in ["midspan"] + res.wheels():
@@ -231,7 +251,12 @@ def summary(res: analysis.Results, settings) -> str:
 
 
 def codes_text(res: analysis.Results, base, settings) -> str:
-    """Our characteristic midspan IM against each code's allowance."""
+    """Our characteristic IM of each effect's governing value, and the largest over
+    its points, against each code's allowance for that effect at that point; for a
+    bridge without load effects the midspan IM against the reference values."""
+    series = bridge_points.speed_series_governing(res, settings)
+    if series:
+        return governing_codes_text(series, base, settings)
     chars = [(v, res.stat("default", "rough", settings.speed_class, v, "im_midspan"))
              for v in settings.speeds_kmh]
     chars = [(v, d["char"]) for v, d in chars if d]
@@ -245,6 +270,35 @@ def codes_text(res: analysis.Results, base, settings) -> str:
             f"{', '.join(f'{v:g}' for v, _ in chars)} km/h (largest at {v_max:g} km/h); "
             + (f"it exceeds the allowance of {', '.join(below)}." if below else
                "it stays below every allowance listed.") + "\n")
+
+
+def governing_codes_text(series: list, base, settings) -> str:
+    """Per effect: the characteristic IM of its governing value over the speeds
+    (range, where), and the allowances exceeded by the largest characteristic IM of
+    the effect at any point (each code's value for that point's effect)."""
+    from ..core.load_effects import output_points
+    values = codes.effect_code_values(base.bridge, output_points(base.bridge),
+                                      codes.axle_count(base.vehicle))
+    speeds = ", ".join(f"{v:g}" for v, _ in series)
+    parts = []
+    for g in bridge_points.GROUPS:
+        entries = [(v, groups[g]) for v, groups in series if g in groups]
+        if not entries:
+            continue
+        chars = [100 * e["im"]["char"] for _, e in entries]
+        points = sorted({e["point"] for _, e in entries})
+        v_top, top = max(((v, e["largest_im"]) for v, e in entries),
+                         key=lambda x: x[1]["im"]["char"])
+        code = values.get(top["key"], {})
+        below = [n for n, x in code.items() if n in codes.RULES and x < top["im"]["char"]]
+        parts.append(
+            f"{g}: {min(chars):.1f} .. {max(chars):.1f} % at {', '.join(points)}; its "
+            f"largest, {100 * top['im']['char']:.1f} % at {top['point']} ({v_top:g} km/h), "
+            + (f"exceeds the allowance of {', '.join(below)} for that effect" if below
+               else "stays below every allowance for that effect"))
+    return (f"Our characteristic IM on class {settings.speed_class} over {speeds} km/h, "
+            "of the governing value of each effect (the per-point allowances: table "
+            "im_governing and im_points): " + "; ".join(parts) + ".\n")
 
 
 def cosim_section(res: analysis.Results, tables: dict) -> list:
@@ -288,6 +342,46 @@ def traffic_count(tables: dict) -> str:
     return f", and {len(t.rows)} traffic cases ({runs} crossings, section *Traffic* below)"
 
 
+LONG_TABLE_ROWS = 40
+"""A table longer than this stays in its CSV; the report gives a short summary."""
+
+
+def long_table(t) -> str:
+    """The table's report block, or for a table of more than ``LONG_TABLE_ROWS`` rows
+    its title, row count and CSV link with the rows of the largest characteristic
+    value per response (the whole table in the CSV)."""
+    if t is None:
+        return ""
+    if len(t.rows) <= LONG_TABLE_ROWS or "char [%]" not in t.columns \
+            or "response" not in t.columns:
+        return t.report_block()
+    from .tables import Table
+    short = Table(t.name, f"{t.title}: the scenario of the largest characteristic value "
+                  f"per response ({len(t.rows)} rows in all in the CSV)", t.columns,
+                  digits=t.digits)
+    resp, char = t.columns.index("response"), t.columns.index("char [%]")
+    top = {}
+    for row in t.rows:
+        if row[resp] not in top or (row[char] or 0) > (top[row[resp]][char] or 0):
+            top[row[resp]] = row
+    for row in top.values():
+        short.add(*row)
+    return short.report_block()
+
+
+def seeds_text(settings, seeds) -> str:
+    """The rule of the road seeds, with the first and the last one as a check."""
+    rows = seeds.rows
+    ends = (f"realisation 0: {rows[0][1]}" + (f", ..., {rows[-1][0]}: {rows[-1][1]}"
+                                             if len(rows) > 1 else "")) if rows else ""
+    return (f"Base seed {settings.seed}; realisation i (i = 0 .. {len(rows) - 1}) of every "
+            f"rough scenario uses the road seed `numpy.random.SeedSequence([{settings.seed}, "
+            "i]).generate_state(1)[0]` (common random numbers across speeds, classes, "
+            "variants and traffic; independent of the executor and the worker count): "
+            f"{ends}. Every seed: "
+            "[seeds.csv](tables/seeds.csv).")
+
+
 def render(res: analysis.Results, tables: dict, figures: dict, base, settings,
            config_text: str, timing: dict, comparison: str | None = None,
            title: str | None = None, traffic: str = "") -> str:
@@ -316,8 +410,9 @@ def render(res: analysis.Results, tables: dict, figures: dict, base, settings,
         out += ["The scenario is the seed paper's: the comparison with it is the section "
                 "*Comparison with the paper* below; the rest of the report is ours alone.", ""]
     out += ["## Scenario", "", scenario_facts(base, res), definitions(base, settings, res)]
-    out += ["## IM vs speed", "", _table(tables["im_under_wheels"]),
-            _table(tables["im_midspan"]), _table(tables["force_by_speed"])]
+    out += ["## IM vs speed", "", _table(tables.get("im_governing")),
+            _table(tables["im_under_wheels"]), _table(tables["im_midspan"]),
+            _table(tables["force_by_speed"])]
     out += ["## Road classes", "", _table(tables["im_by_class"])]
     out += contact_section(res, tables)
     out += ["## With and without interaction", "", _table(tables["with_without_vbi"])]
@@ -334,7 +429,7 @@ def render(res: analysis.Results, tables: dict, figures: dict, base, settings,
     out += cosim_section(res, tables)
     out += ["## Statistics per scenario", ""]
     for k in sorted(k for k in tables if k.startswith("im_summary_")):
-        out.append(_table(tables[k]))
+        out.append(long_table(tables[k]))
     out += ["All responses (also the maxima in mm and kN, and the standard error of each "
             "mean) are in [scenario_statistics.csv](tables/scenario_statistics.csv); every "
             "single run in [realisations.csv](tables/realisations.csv).", ""]
@@ -345,12 +440,7 @@ def render(res: analysis.Results, tables: dict, figures: dict, base, settings,
             "distribution, the box spans the quartiles, the whiskers the 5th to 95th "
             "percentile, the diamond is the mean and the dots are the realisations.", ""]
     out += ["## Parameters", "", parameters_table(base)]
-    out += ["## Seeds", "",
-            f"Base seed {settings.seed}; realisation i of every rough scenario uses the "
-            f"road seed `SeedSequence([{settings.seed}, i]).generate_state(1)[0]` "
-            "(common random numbers across speeds, classes and variants; independent of "
-            "the executor and the worker count): "
-            + ", ".join(f"{i}: {s}" for i, s in tables["seeds"].rows) + ".", ""]
+    out += ["## Seeds", "", seeds_text(settings, tables["seeds"]), ""]
     out += ["## Configuration", "", "```toml", config_text.rstrip(), "```", ""]
     out += ["## Package versions", ""]
     out += [f"- {k}: {v}" for k, v in versions().items()]

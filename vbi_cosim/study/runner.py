@@ -140,13 +140,6 @@ def series(result: Result, points: int) -> dict:
     return out
 
 
-def run_cases(cases, points: int = 1500) -> list:
-    """``run_case`` of each case, in order, sharing the modal basis and the batched
-    solver's step operators between cases of the same kinematics (one speed)."""
-    share = {}
-    return [run_case(c, points, share=share) for c in cases]
-
-
 def run_case(case: Case, points: int = 1500, share: dict | None = None) -> dict:
     """Run every realisation of ``case``; returns its records and metadata.
     ``share``: a dict kept across calls for the modal bases and step operators."""
@@ -180,6 +173,7 @@ def run_case(case: Case, points: int = 1500, share: dict | None = None) -> dict:
         source, _ = simulate_realisations(first, case.seeds, basis, share=ops, series=False)
         out["records"] = realisation_records(source, static)
         out.update(traffic=case.traffic, vehicles=len(case.scenario.vehicles))
+        out.update(bridge_points.run_effects(first, basis, static, source, case.seeds))
     else:
         ops = share.setdefault("operators", {}) if share is not None else None
         source, result0 = simulate_realisations(first, case.seeds, basis, share=ops)

@@ -35,7 +35,7 @@ from ..config import scenario_to_dict
 from ..core.params import KMH, Scenario
 from .settings import StudySettings
 
-CACHE_VERSION = 3
+CACHE_VERSION = 4
 """Bumped when the content of a case's result changes."""
 
 VARIANTS = ("default", "paper")

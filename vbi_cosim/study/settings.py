@@ -22,14 +22,6 @@ IM is std / sqrt(100) = 0.1 std (about 0.2-0.3 pp on class A-B). The default
 study (14 x 100 rough crossings) takes about 4 s on two cores with the batched
 solver, about 1.5 minutes with the one-at-a-time monolithic fallback."""
 
-DEFAULT_TRAFFIC_REALISATIONS = DEFAULT_REALISATIONS
-"""Default roughness realisations per traffic case. With several vehicles a step's
-cost is that of its step operators (built once per speed and traffic) far more
-than that of the realisations marched with them: 100 realisations of the default
-study's 20 traffic cases take about as long as 30 (some 4 s a speed on one core
-for the half-car's convoys). The paired difference to the single vehicle has a
-std about that of the IM itself (the vehicles meet the road at other instants),
-so its standard error is ~0.3 pp at 100."""
 
 
 @dataclass(frozen=True)
@@ -74,9 +66,17 @@ class StudySettings:
     """Also run the traffic case (``traffic``): convoys of 2, 3 and 4 of the study's
     vehicle in one lane and a meeting of two at the reference midspan, at the speeds
     of the speed series on its road class (default variant only)."""
-    traffic_realisations: int = DEFAULT_TRAFFIC_REALISATIONS
+    traffic_realisations: int | None = None
     """Roughness realisations per traffic case [-]: the first of the study's seeds
-    (the same road under every traffic case and the single vehicle)."""
+    (the same road under every traffic case and the single vehicle); None (not
+    given): ``realisations``, so ``--realisations N`` caps every case."""
+
+    @property
+    def traffic_runs(self) -> int:
+        """The realisations each traffic case runs: ``traffic_realisations`` if
+        given, else ``realisations``."""
+        return self.realisations if self.traffic_realisations is None \
+            else self.traffic_realisations
 
     def __post_init__(self):
         for name in ("speeds_kmh", "classes"):
@@ -101,6 +101,8 @@ class StudySettings:
         for name in ("realisations", "seed", "paper_modes", "series_points",
                      "traffic_realisations"):
             v = getattr(self, name)
+            if v is None and name == "traffic_realisations":
+                continue
             low = 0 if name == "seed" else 1
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise ValueError(f"[study] {name} = {v!r}: must be a whole number >= {low}")
@@ -160,20 +162,26 @@ UNITS = {"title": "empty: from the scenario", "speeds_kmh": "km/h",
          "cosim": "true/false", "cosim_coupling": "jacobi, gauss-seidel or iterative",
          "cosim_step": "s (0 = the run's time step)", "series_points": "-",
          "traffic": "convoys of 2-4 and a meeting (true/false)",
-         "traffic_realisations": "per traffic case (the first seeds)"}
+         "traffic_realisations": "per traffic case (the first seeds); not given: "
+                                 "realisations"}
 """Unit (or meaning) of each ``[study]`` key, written beside it."""
 
 
-def study_to_toml(scenario: Scenario, settings: StudySettings, paper_keys: bool = True) -> str:
+def study_to_toml(scenario: Scenario, settings: StudySettings, paper_keys: bool = True,
+                  presets: bool = True) -> str:
     """The full study file: the base scenario and the ``[study]`` section (which
     ``vbi-cosim simulate`` ignores), each key's unit beside it; ``paper_keys``: also
-    the ``paper_*`` keys (they act only for the paper's scenario)."""
-    lines = [scenario_to_toml(scenario).rstrip("\n"), "",
+    the ``paper_*`` keys (they act only for the paper's scenario); ``presets=False``:
+    a preset vehicle with all its fields (``config.scenario_to_toml``)."""
+    lines = [scenario_to_toml(scenario, presets=presets).rstrip("\n"), "",
              "[study]                                      # read by vbi-cosim study only"]
     for f in fields(settings):
         if f.name.startswith("paper_") and not paper_keys:
             continue
         v = getattr(settings, f.name)
+        if v is None:                        # TOML has no None: the key stays unset
+            lines.append(f"{f'# {f.name} = {settings.realisations}':<44} # {UNITS[f.name]}")
+            continue
         if isinstance(v, tuple):
             text = "[" + ", ".join(toml_value(x) for x in v) + "]"
         else:

@@ -56,6 +56,7 @@ def run_study(base, settings: StudySettings, out: str = "study-out", *, resume: 
     res = analysis.Results({k: r for k, r in results.items() if r["kind"] != "traffic"})
     tables = build_tables(res, base, settings)
     tables["traffic"] = traffic.traffic_table(traffic_results)
+    tables["traffic_governing"] = traffic.traffic_governing_table(traffic_results)
     if is_paper:
         tables.update(paper_comparison.comparison_tables(res, settings))
     for t in tables.values():
@@ -69,8 +70,9 @@ def run_study(base, settings: StudySettings, out: str = "study-out", *, resume: 
                   if is_paper else None)
     text = report.render(res, tables, figures, base, settings, config_text, timing,
                          comparison=comparison, title=paper.CASE if is_paper else None,
-                         traffic=traffic.traffic_section(tables["traffic"], base, settings,
-                                                         traffic_results))
+                         traffic=traffic.traffic_section(
+                             tables["traffic"], base, settings, traffic_results,
+                             governing=tables["traffic_governing"]))
     path = os.path.join(out, "report.md")
     io.write_text(path, text)
     return {"report": path, "tables": {k: os.path.join(out, "tables", f"{t.name}.csv")
@@ -99,9 +101,10 @@ def announce_cost(base, settings: StudySettings, with_paper: bool, workers: int,
                   progress: bool) -> None:
     """Estimate the study from a one-realisation probe of its cases: refuse it if this
     machine cannot run it, print the estimate before a long run."""
-    probe = study_cases(base, replace(settings, realisations=1), paper_variant=with_paper)
-    probe += traffic.traffic_study_cases(base, settings)
-    cost = estimate(probe, workers, settings.realisations)
+    one = replace(settings, realisations=1, traffic_realisations=1)
+    probe = study_cases(base, one, paper_variant=with_paper)
+    probe += traffic.traffic_study_cases(base, one)
+    cost = estimate(probe, workers, (settings.realisations, settings.traffic_runs))
     check_feasible(cost)
     if progress and cost.seconds > LONG_RUN_S:
         print(f"study: {cost.describe()} (estimate)", file=sys.stderr)

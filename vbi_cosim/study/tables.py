@@ -81,9 +81,3 @@ def csv_cell(value) -> str:
         return f"{value:.15g}"
     return str(value)
 
-
-def read_csv(path: str) -> tuple[list, list]:
-    """(columns, rows as strings) of a table CSV."""
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
-    return rows[0], rows[1:]

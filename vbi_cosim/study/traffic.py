@@ -17,7 +17,7 @@ Traffic, of the study's vehicle (``traffic_cases``):
 
 The study runs each traffic at every speed of its speed series on that series'
 road class (``traffic_study_cases``, kind ``traffic``, default variant only), over
-the first ``traffic_realisations`` of the study's road seeds (common random
+the first ``settings.traffic_runs`` of the study's road seeds (common random
 numbers: every traffic, the single vehicle included, sees the same lane-0 road,
 so the difference to the single vehicle is a paired one). The IM of a case is
 max midspan deflection / max of the quasi-static crossing of the same traffic - 1,
@@ -38,8 +38,9 @@ from .scenarios import Case, at_speed, realisation_seeds
 from .statistics import CHARACTERISTIC, describe
 from .tables import Table
 
-__all__ = ["CLEAR_GAP", "CONVOY_SIZES", "TRAFFIC", "convoy", "meeting", "traffic_cases",
-           "traffic_section", "traffic_study_cases", "traffic_table"]
+__all__ = ["CLEAR_GAP", "CONVOY_SIZES", "TRAFFIC", "convoy", "governing_traffic", "meeting",
+           "traffic_cases", "traffic_governing_table", "traffic_section",
+           "traffic_study_cases", "traffic_table"]
 
 CLEAR_GAP = 15.24
 """Rear axle of a truck to the front axle of the next [m]: 50 ft, AASHTO LRFD Art.
@@ -99,11 +100,11 @@ def traffic_study_cases(base: Scenario, settings) -> list[Case]:
     """The study's traffic cases (kind ``traffic``, variant ``default``): every
     traffic of ``base.vehicle`` at each speed of ``settings.speeds_kmh`` on
     ``settings.speed_class``, over ``realisation_seeds(settings.seed,
-    settings.traffic_realisations)``; [] if ``settings.traffic`` is off. Raises
+    settings.traffic_runs)``; [] if ``settings.traffic`` is off. Raises
     ValueError as the scenarios do."""
     if not settings.traffic:
         return []
-    seeds = realisation_seeds(settings.seed, settings.traffic_realisations)
+    seeds = realisation_seeds(settings.seed, settings.traffic_runs)
     cases = []
     for v in settings.speeds_kmh:
         at = at_speed(replace(base, traffic=()), settings.speed_class, v)
@@ -132,8 +133,8 @@ def traffic_table(results) -> Table | None:
     results = [r for r in results if r.get("kind") == "traffic" and r.get("records")]
     if not results:
         return None
-    t = Table("traffic", "Traffic: midspan IM of convoys and a meeting, beside the single "
-              "vehicle (same road seeds)",
+    t = Table("traffic", "Traffic: IM at the reference midspan (the middle of the longest "
+              "span) of convoys and a meeting, beside the single vehicle (same road seeds)",
               ["speed [km/h]", "traffic", "static midspan [mm]", "max midspan mean [mm]",
                "IM mean [%]", "IM std [%]", "IM char [%]", "single IM mean [%]",
                "single IM char [%]", "difference mean [pp]", "difference sem [pp]",
@@ -160,14 +161,76 @@ def traffic_table(results) -> Table | None:
     return t
 
 
-def traffic_section(table: Table | None, base: Scenario, settings, results=()) -> str:
+def traffic_governing_table(results) -> Table | None:
+    """The table ``traffic_governing`` of the traffic case results (None if they
+    carry no load effects): per speed, traffic and effect
+    (``bridge_points.GROUPS``) the governing value over every output point
+    (``bridge_points.governing_values``: where, static, characteristic dynamic, IM)
+    beside the single vehicle's governing value of the same effect at the same
+    speed, and their ratio (characteristic dynamic over the single vehicle's)."""
+    from . import bridge_points
+    results = [r for r in results if r.get("kind") == "traffic" and r.get("records")]
+    governing = {id(r): bridge_points.governing_values(r) for r in results}
+    if not any(governing.values()):
+        return None
+    t = Table("traffic_governing", "Traffic: the governing value of each effect over "
+              "every output point, beside the single vehicle's (same road seeds)",
+              ["speed [km/h]", "traffic", "effect", "point", "unit", "static",
+               "dynamic char", "IM mean [%]", "IM char [%]", "single point",
+               "single dynamic char", "single IM char [%]", "ratio to single [-]",
+               "realisations"],
+              digits={"static": 3, "dynamic char": 3, "single dynamic char": 3,
+                      "ratio to single [-]": 3})
+    order = {name: i for i, name in enumerate(TRAFFIC)}
+    results = sorted(results, key=lambda r: (r["speed_kmh"], order.get(r["traffic"], 99)))
+    singles = {r["speed_kmh"]: governing[id(r)] for r in results if r["traffic"] == "single"}
+    for r in results:
+        single = singles.get(r["speed_kmh"], {})
+        for g, e in governing[id(r)].items():
+            static, unit = bridge_points.scaled(e, e["static"])
+            dyn, _ = bridge_points.scaled(e, e["dynamic"]["char"])
+            s = single.get(g)
+            s_dyn = None if s is None else bridge_points.scaled(s, s["dynamic"]["char"])[0]
+            t.add(r["speed_kmh"], r["traffic"], g, e["point"], unit, abs(static), dyn,
+                  100 * e["im"]["mean"], 100 * e["im"]["char"],
+                  None if s is None else s["point"], s_dyn,
+                  None if s is None else 100 * s["im"]["char"],
+                  None if not s_dyn else dyn / s_dyn, len(r["records"]))
+    t.note = ("Governing value: the largest characteristic dynamic extreme (mean + 1.645 "
+              "std of the magnitudes) of the effect's governing sign over every midspan "
+              "and support, in mm, kN m and kN (static and dynamic as magnitudes); IM at "
+              "that point against the static crossing of the same traffic. Ratio: the "
+              "traffic's governing value over the single vehicle's.")
+    return t
+
+
+def governing_traffic(table: Table | None) -> str:
+    """A sentence: per effect, the traffic of the largest governing value and its
+    ratio to the single vehicle at the same speed (``traffic_governing_table``)."""
+    if table is None or not table.rows:
+        return ""
+    rows = [dict(zip(table.columns, r)) for r in table.rows]
+    parts = []
+    for g in dict.fromkeys(r["effect"] for r in rows):
+        top = max((r for r in rows if r["effect"] == g), key=lambda r: r["dynamic char"])
+        ratio = top["ratio to single [-]"]
+        digits = 0 if top["dynamic char"] >= 100 else 1 if top["dynamic char"] >= 10 else 3
+        parts.append(f"{g} {top['dynamic char']:.{digits}f} {top['unit']} at {top['point']}, "
+                     f"{top['traffic']} at {top['speed [km/h]']:g} km/h"
+                     + ("" if top["traffic"] == "single" or ratio is None
+                        else f" ({ratio:.2f} x the single vehicle's)"))
+    return "Governing traffic per effect (characteristic): " + "; ".join(parts) + ".\n"
+
+
+def traffic_section(table: Table | None, base: Scenario, settings, results=(),
+                    governing: Table | None = None) -> str:
     """The report section of the ``traffic_table`` (empty if there is none): what
     each traffic is (gap rule, meeting timing), how its IM is defined, its tyre
     contact and solver (from ``results``), the largest midspan deflection, and the
     table."""
     if table is None:
         return ""
-    n = settings.traffic_realisations
+    n = settings.traffic_runs
     a = base.vehicle.wheelbase
     x_m = base.bridge.reference_midspan
     starts = meeting_starts(base, base.vehicle)
@@ -210,6 +273,9 @@ def traffic_section(table: Table | None, base: Scenario, settings, results=()) -
             f"{r['realisations with lift-off']} of {r['realisations']}" for r in lifted) + "."
            if lifted else "No wheel lifted off in any traffic run."),
         ""]
+    if governing is not None:
+        text.append(governing_traffic(governing))
+        text.append(governing.report_block())
     text.append(largest_deflection(rows))
     text.append(table.report_block())
     return "\n".join(text) + "\n"
