@@ -1,12 +1,12 @@
 """build-fmus and export-ssp through the installed entry point."""
 import os
-import shutil
 import subprocess
 import zipfile
 
 import pytest
+from entry_point import VBI_COSIM
 
-EXE = shutil.which("vbi-cosim")
+EXE = VBI_COSIM
 pytestmark = pytest.mark.skipif(EXE is None, reason="vbi-cosim not installed")
 
 
@@ -41,7 +41,7 @@ def test_export_ssp_bad_input_is_one_line_exit_2(tmp_path):
 def test_export_ssp_for_a_native_host_packs_fmus_linked_to_libpython(built, tmp_path):
     import sysconfig
 
-    from vbi_cosim.fmus.build import patchelf_command
+    from vbi_cosim.fmus.native_host import patchelf_command
     if not sysconfig.get_config_var("Py_ENABLE_SHARED"):
         pytest.skip("needs a shared-library build of CPython")
     folder = next(iter(built.values())).parent
