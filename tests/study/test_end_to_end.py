@@ -121,3 +121,34 @@ def test_moving_loads_and_paper_variant(study):
     default = [r for r in st if r["variant"] == "default"][0]
     assert paper["static loads"] == "sprung-only" and int(paper["modes"]) == 2
     assert float(paper["midspan [mm]"]) < float(default["midspan [mm]"])
+
+
+def test_the_report_states_the_seed_rule_and_the_governing_values(study):
+    """The Seeds section gives the rule (not a list of every seed), the paper
+    comparison does not say the default model cannot let a wheel fly, and the
+    simple span's governing deflection is its midspan."""
+    from vbi_cosim.core.road import realisation_seeds
+    _, out = study
+    report = open(os.path.join(out, "report.md")).read()
+    seeds_section = report[report.index("## Seeds"):report.index("## Configuration")]
+    seeds = realisation_seeds(2021, SMALL["realisations"])
+    assert "SeedSequence([2021, i])" in seeds_section and "i = 0 .. 2" in seeds_section
+    assert str(seeds[0]) in seeds_section and str(seeds[1]) not in seeds_section
+    assert "does not represent (no unilateral contact)" not in report
+    assert "Our default variant represents it (unilateral tyre contact" in report
+    head = next(x for x in report.splitlines() if x.startswith("Governing values"))
+    assert "deflection" in head and "midspan_1 (x = 25 m)" in head
+
+
+def test_a_long_table_is_summarised_in_the_report():
+    from vbi_cosim.study.report import LONG_TABLE_ROWS, long_table
+    from vbi_cosim.study.tables import Table
+    t = Table("im_summary_x", "IM", ["scenario", "response", "char [%]"])
+    n = LONG_TABLE_ROWS + 10
+    for i in range(n):
+        t.add(f"case {i}", "IM midspan" if i % 2 else "IM front", float(i))
+    block = long_table(t)
+    assert f"{n} rows in all in the CSV" in block and "im_summary_x.csv" in block
+    body = [x for x in block.splitlines() if x.startswith("| case")]
+    assert sorted(body) == sorted([f"| case {n - 1} | IM midspan | {n - 1:.1f} |",
+                                   f"| case {n - 2} | IM front | {n - 2:.1f} |"])

@@ -25,6 +25,11 @@ from ..core.load_effects import output_points
 from ..core.vehicle import vehicle_model
 from .scenarios import Case
 
+STUDY_S = 8.0
+"""What a study costs besides its cases [s of one core]: the imports of the
+workers, the figures, the tables and the report (measured: the two-span study
+below at 20 realisations, 101 s wall under a load of 11-12 on 2 cores, its cases'
+model 12 s)."""
 CASE_S = 0.05
 """Set-up of a case (crossing, modal basis, static crossing, load effects) [s]."""
 STEP_S = 3e-6
@@ -169,7 +174,8 @@ def contention(workers: int, cores: int | None = None, load: float | None = None
 
 def estimate(cases: list, workers: int, realisations: int | tuple | None = None,
              load: float | None = None) -> Estimate:
-    """The cost of running ``cases`` on ``workers`` processes; ``realisations``: the
+    """The cost of running ``cases`` on ``workers`` processes (``STUDY_S`` for the
+    figures and the report included); ``realisations``: the
     count per rough case, or a pair (per rough case, per traffic case), if the cases
     were built with fewer seeds (a cheap probe); ``load``: the load average of
     other jobs (default: this machine's now)."""
@@ -180,7 +186,8 @@ def estimate(cases: list, workers: int, realisations: int | tuple | None = None,
         cpu.append(case_seconds(c, realisations, composed=key is not None and key in built))
         built.add(key)
     used = max(1, min(workers, len(cases)))
-    seconds = max(sum(cpu) / used, max(cpu, default=0.0)) * contention(used, load=load)
+    seconds = (STUDY_S + max(sum(cpu) / used, max(cpu, default=0.0))) \
+        * contention(used, load=load)
     largest = sorted((case_bytes(c, realisations) for c in cases), reverse=True)[:workers]
     return Estimate(crossings, seconds, sum(largest) + RECORD_BYTES * crossings, workers)
 
