@@ -163,3 +163,18 @@ def test_the_estimate_slows_with_the_load():
     assert contention(2, cores=2, load=0.0) == 1.0
     assert contention(2, cores=2, load=4.0) == 3.0
     assert contention(1, cores=4, load=1.0) == 1.0
+
+
+def test_the_estimate_counts_the_unilateral_re_runs_of_a_rough_road():
+    from vbi_cosim.core.presets import teesta
+    from vbi_cosim.study.estimate import case_seconds, lifts_off
+    from vbi_cosim.study.scenarios import Case, at_speed
+    s = teesta()
+    seeds = tuple(range(10))
+    rough = {c: Case("default", "rough", c, 80.0, at_speed(s, c, 80.0), seeds)
+             for c in ("C-D", "D-E")}
+    assert not lifts_off(rough["C-D"].scenario) and lifts_off(rough["D-E"].scenario)
+    linear = replace(rough["D-E"], scenario=replace(
+        rough["D-E"].scenario, run=replace(rough["D-E"].scenario.run, contact="linear")))
+    assert not lifts_off(linear.scenario)
+    assert case_seconds(rough["D-E"]) > 2 * case_seconds(linear)

@@ -7,11 +7,14 @@ composition of its step operators and the march of every realisation through
 them, both counted in multiply-adds of the products the solver forms, from its
 own block size ``montecarlo.operators.block_shape``), spread over the workers and
 slowed by the machine's load (``contention``: the 1-minute load average and the
-study's own workers sharing the cores). Calibrated on a 2-core machine under a
-load of ~5 (other jobs): per case, the CPU time of ``runner.run_case`` with one
-BLAS thread at 20 and 100 realisations, the two-span 25 + 25 m girder with the
-5-axle truck (single, convoys of 2-4, meeting, 18-42 DOFs) and the Teesta
-half-car; the model's CPU time is within 1.3x of each. Memory: the arrays a case
+study's own workers sharing the cores), plus the unilateral re-runs of
+realisations taken to lift off (``lifts_off``) and the study's fixed cost. Calibrated
+on a 2-core machine shared with other jobs (load average 5-12): per case, the CPU
+time of ``runner.run_case`` with one BLAS thread at 20 and 100 realisations (the
+two-span 25 + 25 m girder with the 5-axle truck: single, convoys of 2-4, meeting,
+18-42 DOFs; the model within 1.3x of each), then two whole studies on 2 workers:
+the two-span one at 20 realisations (101 s, estimated 84-91 s at load 10-11) and
+the default Teesta study (264 s, estimated 199-216 s). Memory: the arrays a case
 holds at once (the road profiles and the road under the wheels of every
 realisation, the composed step operators) and the records kept of every crossing.
 """
@@ -40,6 +43,13 @@ COMPOSE_S_PER_MADD = 1.7e-10
 """Composing the step operators: per multiply-add [s] (~6 G/s on one thread)."""
 MARCH_S_PER_MADD = 0.9e-10
 """Marching the realisations: per multiply-add [s]."""
+UNILATERAL_S_PER_STEP_N2 = 2.7e-7
+"""A unilateral re-run of a realisation that lifts off, per step and (DOFs + modes)^2
+[s] (the Teesta half-car on class D-E: ~0.25 s a crossing)."""
+LIFTING_GD_N0 = 2048e-6
+"""Realisations on a road at least this rough, Gd(n0) [m^3] (the boundary class D-E
+on), are taken to lift off and be re-run with unilateral tyres (the default study:
+100 of 100 at D-E, none at C-D)."""
 COSIM_S_PER_STEP = 2e-4
 """Cost of one co-simulation macro step with the FMUs [s]."""
 RECORD_BYTES = 4000
@@ -137,7 +147,19 @@ def case_seconds(case: Case, realisations: int | tuple | None = None,
     z = march_sizes(s)
     r = _runs(case, realisations)
     compose = 0.0 if composed else COMPOSE_S_PER_MADD * z["compose"]
-    return CASE_S + steps * (STEP_S + compose + MARCH_S_PER_MADD * z["march"] * r)
+    seconds = CASE_S + steps * (STEP_S + compose + MARCH_S_PER_MADD * z["march"] * r)
+    if lifts_off(s):
+        n = _vehicle_sizes(s)[0] + s.bridge.modes
+        seconds += r * steps * UNILATERAL_S_PER_STEP_N2 * n**2
+    return seconds
+
+
+def lifts_off(s) -> bool:
+    """Whether the estimate takes the realisations of scenario ``s`` to lift off
+    and be re-run (unilateral tyres on a road of ``LIFTING_GD_N0`` or rougher)."""
+    from ..core.road import gd_n0
+    return (s.run.contact == "unilateral" and s.run.vbi and s.road.profile is None
+            and gd_n0(s.road.road_class) >= LIFTING_GD_N0)
 
 
 def sharing_key(case: Case):
