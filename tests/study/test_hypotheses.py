@@ -15,7 +15,7 @@ from vbi_cosim.core.monolithic import static_crossing
 from vbi_cosim.core.presets import h20_44, teesta
 from vbi_cosim.study import hypotheses as h
 from vbi_cosim.study.hypotheses.models import vehicle_matrices
-from vbi_cosim.study.scenarios import realisation_seeds
+from vbi_cosim.core.road import realisation_seeds
 from vbi_cosim.core.vehicle import half_car_matrices
 
 from .conftest import study_toml

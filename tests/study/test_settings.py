@@ -7,7 +7,8 @@ import sys
 import pytest
 
 from vbi_cosim.study import StudySettings
-from vbi_cosim.study.scenarios import realisation_seed, study_cases, variant_scenario
+from vbi_cosim.core.road import realisation_seed
+from vbi_cosim.study.scenarios import study_cases, variant_scenario
 
 from .conftest import load
 

@@ -12,7 +12,7 @@ import pytest
 from vbi_cosim.core.crossing import crossing
 from vbi_cosim.metrics import impact_factors
 from vbi_cosim.core.monolithic import simulate_vbi, static_crossing
-from vbi_cosim.study.scenarios import realisation_seed
+from vbi_cosim.core.road import realisation_seed
 
 STUDY = """
 [bridge]
