@@ -1,6 +1,8 @@
 """The study on any bridge: its description, the load effects at the output points
-of every run, their IM tables beside the code values per effect, and the
-convergence of the quasi-static moment with the number of modes.
+of every run, the governing value of each effect over all points
+(``governing_values``: what the report leads with), their IM tables beside the code
+values per effect, and the convergence of the quasi-static moment with the number
+of modes.
 
 Per case (``case_effects``): the static extremes [max, min] of each effect
 ``<point>_<effect>`` (``load_effects.output_points``; SI) of the static crossing,

@@ -1,5 +1,7 @@
 """The study's traffic case: convoys of two to four trucks and two trucks meeting
-at midspan, their midspan impact factor beside that of one truck.
+at midspan, the governing value of each load effect over every output point beside
+that of one truck (``traffic_governing_table``), and the IM at the reference
+midspan (``traffic_table``).
 
 Traffic, of the study's vehicle (``traffic_cases``):
 
@@ -19,11 +21,11 @@ The study runs each traffic at every speed of its speed series on that series'
 road class (``traffic_study_cases``, kind ``traffic``, default variant only), over
 the first ``settings.traffic_runs`` of the study's road seeds (common random
 numbers: every traffic, the single vehicle included, sees the same lane-0 road,
-so the difference to the single vehicle is a paired one). The IM of a case is
-max midspan deflection / max of the quasi-static crossing of the same traffic - 1,
-per realisation; the runs are the study's (``runner.run_case``: the batched Monte
-Carlo, maxima only, with the run's tyre contact). SI inside; km/h, mm and % only in
-the table.
+so the difference to the single vehicle is a paired one). The IM of an effect is
+its dynamic extreme / the extreme of the quasi-static crossing of the same traffic
+- 1, per realisation (``bridge_points``); the runs are the study's
+(``runner.run_case``: the batched Monte Carlo, maxima and load effects only, with
+the run's tyre contact). SI inside; km/h, mm, kN m, kN and % only in the tables.
 """
 from __future__ import annotations
 
