@@ -11,7 +11,8 @@ Speed: a Newmark step of a linear system is a linear map of (state,
 load). The holders tabulate that map once per step size by applying the core's
 own ``step`` to unit vectors (:func:`step_map`), then advance the flat state
 ``x = [u, v, a]`` with two small matrix products; the vehicle's contact forces,
-affine in (state, contact displacement), are tabulated the same way. Same
+affine in (state, contact displacement), are tabulated the same way and
+stacked under its step map, so a step gives the forces of its end as well. Same
 scheme, same numbers to round-off (the result differs from a per-step LU solve
 in the last bits only). Mode shapes at the contact points are evaluated once
 per tuple of positions (:class:`ShapeCache`, the basis's own interpolation) and
@@ -96,6 +97,12 @@ class _Holder:
         self.x = self._A @ self.x + self._B @ w
 
 
+def _key(y_contact, v_contact) -> tuple:
+    """The exact values of the vehicle's inputs, to compare them cheaply."""
+    return (np.asarray(y_contact, dtype=float).tobytes(),
+            None if v_contact is None else np.asarray(v_contact, dtype=float).tobytes())
+
+
 class VehicleStepper(_Holder):
     """A ``VehicleSubsystem`` and its state; inputs: contact displacement y_c [m]
     and its rate y_c' [m/s] under each wheel (up +).
@@ -124,7 +131,27 @@ class VehicleStepper(_Holder):
         self.unilateral = bool(unilateral)
         self._contacts = VehicleContacts(model, beta, gamma)
         self._tolerance = unilateral_module.EVENT_TOLERANCE * model.static_loads
+        self._pull = -self._tolerance
+        self._stacks: dict[float, tuple] = {}
+        self._stack()
         self.start(np.zeros(w))
+
+    def _use(self, dt: float) -> None:
+        super()._use(dt)
+        if hasattr(self, "_stacks"):
+            self._stack()
+
+    def _stack(self) -> None:
+        """The step map and the contact forces after it in one: [x'; F' - F0] =
+        M x + N w with M = [A; Fx A], N = [B; Fx B + Fy] (per step size)."""
+        entry = self._stacks.get(self._dt)
+        if entry is None:
+            if len(self._stacks) >= _MAPS_KEPT:
+                self._stacks.pop(next(iter(self._stacks)))
+            entry = self._stacks[self._dt] = (
+                np.vstack([self._A, self._Fx @ self._A]),
+                np.vstack([self._B, self._Fx @ self._B + self._Fy]))
+        self._M, self._N = entry
 
     @staticmethod
     def _linear_step(system):
@@ -133,32 +160,42 @@ class VehicleStepper(_Holder):
 
     def _inputs(self, y_contact, v_contact):
         y = np.asarray(y_contact, dtype=float)
-        yd = np.zeros_like(y) if v_contact is None else np.asarray(v_contact, dtype=float)
+        yd = self._at_rest if v_contact is None else np.asarray(v_contact, dtype=float)
         return np.concatenate([y, yd])
 
     def start(self, y_contact, v_contact=None) -> None:
         """At rest in static equilibrium on the t0 inputs, every wheel on the road."""
-        w = self._inputs(y_contact, v_contact)
         n = self.model.n_wheels
+        self._at_rest = np.zeros(n)
+        w = self._inputs(y_contact, v_contact)
         self.x = _pack(self.system.initial_state(w[:n], w[n:]))
         self.active = np.ones(n, dtype=bool)
+        self._on_road = True
         self.lift_offs = 0
         self._w = w
+        self._forces = None
 
     def step(self, y_contact, v_contact=None) -> None:
-        """One step of dt to the inputs given (the values at its end)."""
-        w = self._inputs(y_contact, v_contact)
-        if not self.unilateral:
-            self._advance(w)
-        elif self.active.all() and not self._pulls(trial := self._A @ self.x + self._B @ w, w):
-            self.x = trial                    # every wheel on the road and pushing
-        else:
-            self._located_step(w)
-        self._w = w
+        """One step of dt to the inputs given (the values at its end).
 
-    def _pulls(self, x, w) -> bool:
-        """Whether a wheel would pull (force below -tolerance) in the state x."""
-        return bool(np.any(self._F0 + self._Fx @ x + self._Fy @ w < -self._tolerance))
+        While every wheel is on the road one product gives the new state and
+        its contact forces; they are kept for :meth:`contact_forces` at the
+        same inputs (what the step's outputs ask), so the pull check of the
+        unilateral tyre costs one comparison."""
+        w = self._inputs(y_contact, v_contact)
+        self._forces = None
+        if self._on_road:
+            z = self._M @ self.x + self._N @ w
+            n3 = 3 * self.n_dof
+            force = z[n3:]
+            force += self._F0
+            if not self.unilateral or not (force < self._pull).any():
+                self.x = z[:n3]
+                self._forces = (_key(y_contact, v_contact), force)
+                self._w = w
+                return
+        self._located_step(w)
+        self._w = w
 
     def _located_step(self, w) -> None:
         nw, dt = self.model.n_wheels, self._dt
@@ -169,13 +206,17 @@ class VehicleStepper(_Holder):
             self._tolerance, unilateral_module.MIN_SUBSTEP * dt)
         self.x = np.concatenate(state)
         self.active = np.asarray(active, dtype=bool)
+        self._on_road = bool(self.active.all())
         self.lift_offs += sum(kind == "lift-off" for _, _, kind in events)
 
     def contact_forces(self, y_contact, v_contact=None) -> np.ndarray:
         """F [N], + pushing the deck down, for the current state and inputs; 0 for
         an airborne wheel."""
+        kept = self._forces
+        if kept is not None and kept[0] == _key(y_contact, v_contact):
+            return kept[1]                     # the step's, same state and inputs
         force = self._F0 + self._Fx @ self.x + self._Fy @ self._inputs(y_contact, v_contact)
-        return force if self.active.all() else np.where(self.active, force, 0.0)
+        return force if self._on_road else np.where(self.active, force, 0.0)
 
     def save(self) -> tuple:
         """What evolves: (dt, copies of the flat state, contact set and last
@@ -186,7 +227,9 @@ class VehicleStepper(_Holder):
         dt, x, active, w, lift_offs = saved
         self.set_dt(dt)
         self.x, self.active, self._w = x.copy(), active.copy(), w.copy()
+        self._on_road = bool(self.active.all())
         self.lift_offs = lift_offs
+        self._forces = None
 
 
 class ShapeCache:
@@ -194,8 +237,9 @@ class ShapeCache:
 
     Any ``ModalBasis`` (equal elements, the non-uniform nodes of a girder,
     imported modes): the basis's own Hermite interpolation of its nodal vectors
-    (``beam.hermite_interpolate``), evaluated once per new tuple of points, which
-    serves both the modal load and the deflection outputs of a step."""
+    (``beam.hermite_interpolate``, given the tuple of points: its scalar path for
+    a few points), evaluated once per new tuple of points, which serves both the
+    modal load and the deflection outputs of a step."""
 
     def __init__(self, basis: ModalBasis):
         self.basis = basis
@@ -206,11 +250,7 @@ class ShapeCache:
         """(len(points), N) mode shapes at the points (floats) [1/sqrt(kg)]; zero
         off the deck."""
         if points != self._key:
-            span = self.basis.span
-            if all(x < 0.0 or x > span for x in points):   # all off the deck: zero,
-                self._value = np.zeros((len(points), self.basis.n_modes))  # no call
-            else:
-                self._value = self.basis.shapes(np.array(points, dtype=float))
+            self._value = self.basis.shapes(points)     # a tuple: the scalar path
             self._key = points
         return self._value
 
@@ -219,12 +259,15 @@ class EffectTable:
     """``LoadEffects.response`` at one time, tabulated for the last contact positions.
 
     A load effect is linear in the modal coordinates q and the contact forces F
-    for fixed positions x: E = C q + B(x) F, C = ``effects.modal``. B(x) is
-    tabulated by one call of ``effects.response`` itself with q = 0 and unit
-    forces (a batch of one unit force per contact point), once per new tuple of
-    positions; an iterated coupling, whose forces change at fixed positions,
-    then costs two small products per evaluation. Same numbers as ``response``
-    to round-off."""
+    for fixed positions x: E = C q + B(x) F, C = ``effects.modal``. With the
+    mode-acceleration correction (``LoadEffects.response``), row i of B is the
+    exact static effect of a unit force at x_i less what the truncated modes
+    carry of it statically, B_i = G(x_i) + (phi(x_i) / omega^2) C^T; the plain
+    modal sum has B = 0. B is tabulated once per new tuple of positions, through
+    the scalar paths of the influence lines and mode shapes (the few points of a
+    step); an iterated coupling, whose forces change at fixed positions, then
+    costs two small products per evaluation. Same numbers as ``response`` to
+    round-off."""
 
     def __init__(self, effects, corrected: bool):
         self.effects = effects
@@ -236,12 +279,19 @@ class EffectTable:
         """(n_effects,) effects [SI] for q (N,), positions (floats) [m] and forces
         [N, + down]."""
         if positions != self._key:
-            n = len(positions)
-            batch = np.tile(np.array(positions, dtype=float), (n, 1))
-            self._b = self.effects.response(np.zeros((n, q.size)), batch, np.eye(n),
-                                            corrected=self.corrected)
+            self._b = self._unit_force_effects(positions)
             self._key = positions
         return self.effects.modal @ q + forces @ self._b
+
+    def _unit_force_effects(self, positions: tuple) -> np.ndarray:
+        """B (len(positions), n_effects): the effects of a unit downward force at
+        each position with q = 0."""
+        effects = self.effects
+        if not self.corrected:
+            return np.zeros((len(positions), effects.modal.shape[0]))
+        basis = effects.basis
+        return effects.influence(positions) \
+            + (basis.shapes(positions) / basis.omega**2) @ effects.modal.T
 
 
 class BridgeStepper(_Holder):

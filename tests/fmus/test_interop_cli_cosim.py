@@ -21,7 +21,8 @@ pytestmark = pytest.mark.skipif(EXE is None, reason="vbi-cosim not installed")
 COSIM = ["simulate", "--method", "cosim", "--coupling", "jacobi", "--step", "0.01",
          "--dt", "0.01", "--modes", "4"]
 MONO = ["simulate", "--dt", "0.01", "--modes", "4"]
-BUILDING = "building the FMUs in"
+BUILDING = "(sources changed or not built)"
+"""The end of the line a build announces (``build.ensure_fmus``/``ensure_specs``)."""
 
 def run(args, cwd, cache):
     env = dict(os.environ, VBI_COSIM_FMU_CACHE=str(cache))
@@ -75,16 +76,15 @@ def test_missing_fmus_are_built_once_into_the_cache_and_it_says_where(tmp_path):
     cache = tmp_path / "empty-cache"
     first = run([*COSIM, "--out", str(tmp_path / "a")], tmp_path, cache)
     assert first.returncode == 0, first.stderr
-    assert first.stderr.count(BUILDING) == 1, first.stderr
+    fmus = sorted(cache.glob("specs/*/*.fmu"), key=lambda p: p.name)  # a folder per digest
+    assert [p.name for p in fmus] == ["ModalBridge_2.fmu", "PlanarVehicle_2.fmu"]
+    assert first.stderr.count(BUILDING) == len(fmus), first.stderr
     assert str(cache) in first.stderr
-    fmus = sorted(cache.glob("*/*.fmu"))
-    assert [p.name for p in fmus] == ["HalfCarVehicle.fmu", "ModalBridge.fmu",
-                                      "RoadProfile.fmu"]
     stamps = {p: p.stat().st_mtime_ns for p in fmus}
     second = run([*COSIM, "--out", str(tmp_path / "b")], tmp_path, cache)
     assert second.returncode == 0, second.stderr
     assert BUILDING not in second.stderr
-    assert {p: p.stat().st_mtime_ns for p in cache.glob("*/*.fmu")} == stamps
+    assert {p: p.stat().st_mtime_ns for p in cache.glob("specs/*/*.fmu")} == stamps
     a = json.loads((tmp_path / "a" / "summary.json").read_text())
     b = json.loads((tmp_path / "b" / "summary.json").read_text())
     assert a["dynamic"] == b["dynamic"]          # freshly built = cached FMUs

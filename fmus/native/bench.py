@@ -1,0 +1,150 @@
+"""Step cost of the native FMUs against their pythonfmu twins, side by side.
+
+:func:`step_costs` drives each FMU of a scenario's system (``system_plan.plan``:
+for the half-car a PlanarVehicle, a ModalBridge and a RoadProfile of two points)
+open loop, per communication step one SetReal of
+every input, one DoStep and one GetReal of every output, the wheels moving at
+the run's speed:
+
+- ``native``, ``twin``: through the master's fmpy slave (what one co-simulation
+  step of our master costs an FMU, the Python host's call overhead included),
+  median CPU time of ``repeats`` runs, both kinds in the same run;
+- ``native_c``: the native FMU in a C host (``bench_host.c``, compiled with the
+  kernel's compiler and cached beside it): the FMU's own cost;
+- ``twin_own``: the twin's cost less the Python host's overhead per step, as the
+  native FMU shows it (``native - native_c``); ``ratio`` = twin_own / native_c.
+
+CPU microseconds per step."""
+from __future__ import annotations
+
+import dataclasses
+import os
+import statistics
+import subprocess
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+
+def _cost(path, parameters, signals, outputs, steps, h, repeats) -> float:
+    from vbi_cosim.master.fmu_slaves import fmu_slave
+    slave = fmu_slave(str(path), "bench")
+    info = slave.info
+    try:
+        slave.setup(0.0)
+        slave.set_parameters(parameters)
+        slave.enter_initialization()
+        in_vrs = [info.variable(k).vr for k in signals]
+        out_vrs = [info.variable(k).vr for k in outputs]
+        slave.set_real(in_vrs, [f(0.0) for f in signals.values()])
+        slave.exit_initialization()
+        values = [[f(k * h) for f in signals.values()] for k in range(steps * repeats + 1)]
+        runs = []
+        k = 0
+        for _ in range(repeats):
+            start = time.process_time()
+            for _ in range(steps):
+                k += 1
+                slave.set_real(in_vrs, values[k])
+                slave.do_step((k - 1) * h, h)
+                slave.get_real(out_vrs)
+            runs.append((time.process_time() - start) / steps * 1e6)
+        slave.terminate()
+    finally:
+        slave.free()
+    return statistics.median(runs)
+
+
+def c_host() -> Path:
+    """The compiled ``bench_host.c`` (cached beside the kernel)."""
+    from . import build
+    library = build.kernel_library("2")
+    exe = library.parent / "bench_host"
+    if not exe.is_file():
+        source = Path(__file__).with_name("bench_host.c")
+        tmp = exe.with_name(f".bench_host-{os.getpid()}")
+        subprocess.run([build.compiler(), "-std=c99", "-O2", f"-I{build.fmi_headers()}",
+                        str(source), "-o", str(tmp), "-ldl", "-lm"], check=True,
+                       capture_output=True)
+        os.replace(tmp, exe)
+    return exe
+
+
+def _c_cost(fmu, steps: int, h: float, work: Path) -> float:
+    folder = work / Path(fmu).stem
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder)
+    done = subprocess.run([str(c_host()), str(folder), str(steps), repr(h)], check=True,
+                          capture_output=True, text=True)
+    return float(done.stdout.split()[0])
+
+
+def _signals(part, vbi, scenario) -> dict:
+    """{input: f(t)} of one component: its contact points moving with their axle
+    at the run's speed, static axle loads, a sagging deck and a rough road."""
+    from vbi_cosim.core.crossing import traffic_model
+    model, _, _ = traffic_model(scenario)
+    tv = {f"vehicle{k}" if len(scenario.vehicles) > 1 else "vehicle": tv
+          for k, tv in enumerate(scenario.vehicles, start=1)}
+    moving = {}
+    for j, w in enumerate(vbi.wheels):
+        x0, v, d = tv[w.vehicle].start, tv[w.vehicle].speed, tv[w.vehicle].direction
+        off, load = float(model.axle_offset[j]), float(model.static_loads[j])
+        moving[("bridge", w.point)] = (x0, v, d, off, load)
+        moving[(w.road, w.road_point)] = (x0, v, d, off, load)
+    out = {}
+    for v in part.variables:
+        if v.kind != "input":
+            continue
+        head, _, rest = v.name.partition("_")
+        if part.name.startswith("vehicle"):
+            out[v.name] = {"deck_deflection": lambda t: -1e-3, "road_elevation": lambda t: 1e-3,
+                           "deck_deflection_rate": lambda t: 1e-3}.get(rest, lambda t: 0.0)
+            continue
+        x0, speed, d, off, load = moving[(part.name, int(head[1:]))]
+        out[v.name] = (lambda t, x0=x0, s=speed, d=d, o=off: x0 + d * (s * t - o)) \
+            if rest == "position" else (lambda t, load=load: load)
+    return out
+
+
+def step_costs(scenario=None, steps: int = 2000, repeats: int = 3, fmu_dir=None) -> dict:
+    """{component's model: {"native", "twin", "native_c", "twin_own", "ratio"}}
+    (module docstring) for the FMUs of the scenario's system
+    (``system_plan.plan``; default: the Teesta half-car on a class A-B road)."""
+    from vbi_cosim.core import presets
+    from vbi_cosim.fmus import system_plan
+    from vbi_cosim.fmus.build import ensure_specs
+
+    from . import system
+    if scenario is None:
+        s = presets.teesta()
+        scenario = dataclasses.replace(s, road=dataclasses.replace(s.road, road_class="A-B"))
+    h = scenario.run.time_step
+    vbi = system_plan.plan(scenario, "fmu")
+    twins = ensure_specs(list({p.spec.name: p.spec for p in vbi.parts}.values()), fmu_dir,
+                         quiet=True)
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="vbi-bench-native-") as tmp:
+        natives = system.build_fmus(scenario, tmp, "2")
+        for part in vbi.parts:
+            signals = _signals(part, vbi, scenario)
+            outputs = [v.name for v in part.variables if v.kind == "output"]
+            native = _cost(natives[part.name], part.parameters, signals, outputs, steps, h,
+                           repeats)
+            twin = _cost(twins[part.spec.name], part.parameters, signals, outputs, steps, h,
+                         repeats)
+            native_c = _c_cost(natives[part.name], 50 * steps, h, Path(tmp))
+            twin_own = twin - (native - native_c)
+            out[f"{part.spec.model} ({part.name})"] = {
+                "native": native, "twin": twin, "native_c": native_c, "twin_own": twin_own,
+                "ratio": twin_own / native_c}
+    return out
+
+
+if __name__ == "__main__":
+    print("us/step (CPU)          native via fmpy  pythonfmu via fmpy  native in C  "
+          "pythonfmu own  own ratio")
+    for model, c in step_costs().items():
+        print(f"{model:22s} {c['native']:15.2f} {c['twin']:19.2f} {c['native_c']:12.3f} "
+              f"{c['twin_own']:14.2f} {c['ratio']:10.0f}")
