@@ -59,7 +59,7 @@ __all__ = ["BASELINE", "FIRST_RELEASE_RATIO", "LIBRARIES", "LoopTimer", "SECTION
 LIBRARIES = ("numpy", "scipy", "fmpy", "pythonfmu", "numba")
 
 SECTIONS = {1: "single crossing", 2: "Monte Carlo", 3: "co-simulation", 4: "study",
-            5: "kernels against their yardsticks"}
+            5: "kernels against their yardsticks", 6: "native FMUs"}
 """The sections of ``report`` (``vbi-cosim bench --only N,..``)."""
 
 BASELINE = "e3710df"
@@ -516,7 +516,25 @@ def report(quick: bool = False, sections=tuple(SECTIONS), out=sys.stdout) -> dic
                 say("    " + target("< 10 s at 100 realisations per scenario", t.wall < 10.0))
     if 5 in sections:
         _kernel_section(quick, results, say)
+    if 6 in sections:
+        results["native"] = native_section(say)
     return results
+
+
+def native_section(say) -> int:
+    """Section 6: the native FMUs' step costs beside their pythonfmu twins, from
+    ``python -m vbi_cosim.fmus.native.bench`` in a subprocess (the FMU packages
+    build on this one, never the reverse); its exit status."""
+    say("")
+    say("(6) native FMUs (compiled C kernel) beside their pythonfmu twins, "
+        "one step of each FMU alone, Teesta A-B")
+    done = subprocess.run([sys.executable, "-m", "vbi_cosim.fmus.native.bench"],
+                          capture_output=True, text=True, timeout=900)
+    lines = (done.stdout if done.returncode == 0 else
+             f"not available: {(done.stderr or done.stdout).strip().splitlines()[-1:]}")
+    for line in lines.splitlines():
+        say("    " + line)
+    return done.returncode
 
 
 def _ratio_line(say, label: str, top, bottom, goal: float) -> None:

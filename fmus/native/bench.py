@@ -142,9 +142,22 @@ def step_costs(scenario=None, steps: int = 2000, repeats: int = 3, fmu_dir=None)
     return out
 
 
-if __name__ == "__main__":
+def main() -> int:
+    """Print the step costs of the native FMUs of the default scenario beside their
+    pythonfmu twins, and whether each native step is at least 20x cheaper than
+    its twin's own cost (issue target)."""
+    from vbi_cosim.bench import target
     print("us/step (CPU)          native via fmpy  pythonfmu via fmpy  native in C  "
           "pythonfmu own  own ratio")
-    for model, c in step_costs().items():
+    costs = step_costs()
+    for model, c in costs.items():
         print(f"{model:22s} {c['native']:15.2f} {c['twin']:19.2f} {c['native_c']:12.3f} "
               f"{c['twin_own']:14.2f} {c['ratio']:10.0f}")
+    for model, c in costs.items():
+        print(f"{model}: native step {c['ratio']:.0f} x cheaper than its twin's own cost   "
+              + target(">= 20 x", c["ratio"] >= 20.0))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -16,7 +16,8 @@ def register(sub) -> None:
                         "(2 realisations, no co-simulation)")
     p.add_argument("--only", metavar="N[,N]",
                    help="only these sections: 1 single, 2 Monte Carlo, 3 co-simulation, "
-                        "4 study, 5 kernels against their yardsticks (e.g. --only 1,2)")
+                        "4 study, 5 kernels against their yardsticks, 6 native FMUs "
+                        "(e.g. --only 1,2)")
     p.set_defaults(func=run)
 
 
