@@ -27,8 +27,12 @@ from .physics import (BridgeSubsystem, ModalBasis, NewmarkCoefficients, State,
 from .physics import unilateral as unilateral_module
 
 _MAPS_KEPT = 8
-"""Step sizes whose tabulated maps are kept (the master's h differs between
-steps in the last bits: t_{n+1} - t_n with t_n = t0 + n h)."""
+"""Step sizes whose tabulated maps are kept."""
+
+SAME_STEP = 1e-12
+"""Relative difference below which two step sizes are one (``set_dt``): the
+state advanced by the one or the other differs by about 1e-12 of a step's
+change, far below the scheme's truncation error."""
 
 
 def _pack(state: State) -> np.ndarray:
@@ -75,8 +79,11 @@ class _Holder:
         return self._dt
 
     def set_dt(self, dt: float) -> None:
-        """Use a step of dt [s] from now on (keeps the state)."""
-        if dt != self._dt:
+        """Use a step of dt [s] from now on (keeps the state). A step within
+        ``SAME_STEP`` (relative) of the current one is the current one: the
+        master's h = t_{n+1} - t_n (t_n = t0 + n h) differs from step to step in
+        its last bits, and its dozen such values would each be factorised."""
+        if dt != self._dt and abs(dt - self._dt) > SAME_STEP * self._dt:
             self._use(dt)
 
     @property
