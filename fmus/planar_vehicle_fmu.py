@@ -78,6 +78,9 @@ class PlanarVehicle(Fmi2Slave):
     def _contact(self, core, fraction=1.0):
         """(y_c, y_c') under the axles [m, m/s] at ``fraction`` of the step."""
         u = base.inputs(self, fraction)
+        return base.derived(self, u, lambda: self._contact_of(core, u))
+
+    def _contact_of(self, core, u):
         y = np.array([u[d] + u[r] for d, r in zip(self._deck, self._road)])
         if self._rates is None:
             return y, None

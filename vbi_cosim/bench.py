@@ -433,12 +433,14 @@ def report(quick: bool = False, sections=(1, 2, 3, 4), out=sys.stdout) -> dict:
 
 
 # ------------------------------------------------- co-simulation: kernels, master
-FIRST_RELEASE_RATIO = 2.2
-"""The first release's (e3710df) co-simulation with the pythonfmu FMUs, CPU per
-Jacobi step at h = dt, over :func:`first_release_kernels` in the same session:
-2.1-2.3 on the machine of the issue (2 cores, 2026-12-22, alternating runs),
-so a co-simulation at most this many times the frozen kernels costs at most
-what the first release did."""
+FIRST_RELEASE_RATIO = 4.3
+"""The CPU time of the first release's (e3710df) co-simulation time loop with the
+pythonfmu FMUs (Jacobi, h = dt, default scenario) over :func:`first_release_kernels`
+in the same session: median 104 us over 24.4 us per step, six runs of each
+alternating, on the issue's machine (2 cores, load 9-12, 2026-12-22). A
+co-simulation at most this many times the frozen kernels costs at most what the
+first release did; the ratio moves with the load (about 3.5 on a quieter
+machine, 5.5 at load 11), so a line near it is a draw, not a verdict."""
 
 
 def _step_map(step, n_dof: int, n_input: int):
