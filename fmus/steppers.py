@@ -268,8 +268,8 @@ class EffectTable:
     A load effect is linear in the modal coordinates q and the contact forces F
     for fixed positions x: E = C q + B(x) F, C = ``effects.modal``. B(x) is
     tabulated by one call of ``effects.response`` itself with q = 0 and unit
-    forces (a batch of one-point loads, a unit force at each contact point),
-    once per new tuple of positions; an iterated coupling, whose forces change at fixed positions,
+    forces (a batch of one unit force per contact point), once per new tuple of
+    positions; an iterated coupling, whose forces change at fixed positions,
     then costs two small products per evaluation. Same numbers as ``response``
     to round-off."""
 
@@ -284,11 +284,9 @@ class EffectTable:
         [N, + down]."""
         if positions != self._key:
             n = len(positions)
-            # row i: the effects of a unit force at point i alone (a batch of n
-            # one-point loads: n points evaluated, not n of each)
-            self._b = self.effects.response(np.zeros((n, q.size)),
-                                            np.array(positions, dtype=float)[:, None],
-                                            np.ones((n, 1)), corrected=self.corrected)
+            batch = np.tile(np.array(positions, dtype=float), (n, 1))
+            self._b = self.effects.response(np.zeros((n, q.size)), batch, np.eye(n),
+                                            corrected=self.corrected)
             self._key = positions
         return self.effects.modal @ q + forces @ self._b
 
