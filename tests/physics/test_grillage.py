@@ -10,20 +10,20 @@ import numpy as np
 import pytest
 
 from vbi_cosim.core import grillage
-from vbi_cosim.core.grillage import Deck, deck_effects, deck_modes, girder_lines
+from vbi_cosim.core.grillage import deck_effects, deck_modes, girder_lines
 from vbi_cosim.core.modal import modal_basis
-from vbi_cosim.core.params import Bridge
+from vbi_cosim.core.params import Bridge, Girder, Girders
+from vbi_cosim.core.presets import teesta_deck_bridge
 
 L, EI, M = 30.0, 2.0e10, 8000.0
 
 
-def plain_deck(**kw):
-    base = dict(spans=(L,), girders=5, spacing=2.5, girder_flexural_rigidity=EI,
-                girder_torsional_rigidity=0.0, girder_mass_per_length=M,
-                girder_torsional_inertia=0.0, slab_flexural_rigidity=2.0e7,
-                slab_torsional_rigidity=0.0, elements=20, modes=12)
-    base.update(kw)
-    return Deck(**base)
+def plain_deck(spans=(L,), elements=20, modes=12, **kw):
+    """A deck of 5 girders 2.5 m apart; ``kw`` are ``Girders`` fields."""
+    section = dict(count=5, spacing=2.5, flexural_rigidity=EI, mass_per_length=M,
+                   slab_flexural_rigidity=2.0e7)
+    section.update(kw)
+    return Girder(spans=spans, girders=Girders(**section), elements=elements, modes=modes)
 
 
 def beam_omega(k, ei=EI, m=M, length=L):
@@ -81,8 +81,8 @@ def test_rigid_strips_distribute_an_eccentric_load_as_courbon():
 
 def test_rigid_section_torsional_frequency():
     gj, im = 4.0e8, 3000.0
-    deck = plain_deck(slab_flexural_rigidity=1e17, girder_torsional_rigidity=gj,
-                      girder_torsional_inertia=im, modes=2, elements=40)
+    deck = plain_deck(slab_flexural_rigidity=1e17, torsional_rigidity=gj,
+                      torsional_inertia=im, modes=2, elements=40)
     ys = girder_lines(deck)
     k = math.pi / L
     # w = theta(x) y across a rigid section, theta = sin(pi x / L): bending of every
@@ -95,8 +95,8 @@ def test_rigid_section_torsional_frequency():
 
 
 def test_without_strips_a_load_on_a_girder_line_loads_that_girder_only():
-    deck = plain_deck(slab_flexural_rigidity=0.0, girder_torsional_rigidity=1e8,
-                      girder_torsional_inertia=500.0, twist_fixed_at_supports=True)
+    deck = plain_deck(slab_flexural_rigidity=0.0, torsional_rigidity=1e8,
+                      torsional_inertia=500.0, twist_fixed_at_supports=True)
     modes = deck_modes(deck)
     eff = deck_effects(modes)
     y3 = girder_lines(deck)[2]
@@ -120,7 +120,7 @@ def test_without_strips_a_load_on_a_girder_line_loads_that_girder_only():
 
 
 def test_symmetric_load_excites_no_antisymmetric_mode():
-    modes = deck_modes(grillage.teesta_deck())
+    modes = deck_modes(teesta_deck_bridge())
     image, sign = mirror(modes)
     phi = modes.nodal
     symmetric = np.all(np.isclose(phi[image] * sign[:, None], phi, atol=1e-9 * abs(phi).max()),
@@ -136,7 +136,7 @@ def test_symmetric_load_excites_no_antisymmetric_mode():
 
 
 def test_second_mode_of_the_five_girder_deck_is_torsional_and_close_to_the_first():
-    modes = deck_modes(grillage.teesta_deck())
+    modes = deck_modes(teesta_deck_bridge())
     mid = modes.mesh.n_x // 2
     w1, w2 = modes.girder_deflections(mid)[:, :2].T
     assert np.allclose(w1, w1[0], rtol=1e-6)            # bending: the section translates
@@ -147,7 +147,7 @@ def test_second_mode_of_the_five_girder_deck_is_torsional_and_close_to_the_first
 
 
 def test_modes_are_mass_normalised_over_the_whole_model():
-    deck = plain_deck(girder_torsional_inertia=2000.0, girder_torsional_rigidity=1e8,
+    deck = plain_deck(torsional_inertia=2000.0, torsional_rigidity=1e8,
                       slab_torsional_rigidity=1e7, transverse_every=2)
     modes = deck_modes(deck)
     _, m = grillage.assemble(deck)
@@ -157,7 +157,7 @@ def test_modes_are_mass_normalised_over_the_whole_model():
 def test_statics_of_a_section_and_of_the_bearings():
     """The girder moments at midspan add up to the beam moment of the load, and the
     bearings carry it, wherever the load stands on the deck (equilibrium)."""
-    deck = grillage.teesta_deck()
+    deck = teesta_deck_bridge()
     eff = deck_effects(deck_modes(deck))
     rng = np.random.default_rng(3)
     x = rng.uniform(0, 50, 30)
@@ -172,7 +172,7 @@ def test_statics_of_a_section_and_of_the_bearings():
 
 
 def test_influence_lines_equal_a_direct_static_solve():
-    deck = grillage.teesta_deck()
+    deck = teesta_deck_bridge()
     modes = deck_modes(deck)
     eff = deck_effects(modes)
     k, _ = grillage.assemble(deck)
@@ -197,12 +197,13 @@ def test_all_modes_sum_to_the_static_flexibility():
     """With every mode kept, sum_n E_n phi_n(x, y) / omega_n^2 is the influence line
     (away from the elements next to a moment's section or a bearing, where the
     load's own term acts)."""
-    deck = plain_deck(girders=3, elements=6, girder_torsional_rigidity=1e8,
-                      girder_torsional_inertia=1000.0, slab_torsional_rigidity=1e6,
+    deck = plain_deck(count=3, elements=6, torsional_rigidity=1e8,
+                      torsional_inertia=1000.0, slab_torsional_rigidity=1e6,
                       modes=1)
     mesh = grillage.deck_mesh(deck)
     n_free = mesh.n_dof - mesh.supported.size
     modes = deck_modes(replace(deck, modes=n_free))
+    assert modes.n_modes == n_free          # every DOF has mass: all modes
     eff = deck_effects(modes)
     x = np.array([6.3, 7.9, 21.4, 23.0])
     y = np.array([-2.5, -0.7, 1.9, 2.5])
@@ -211,8 +212,8 @@ def test_all_modes_sum_to_the_static_flexibility():
 
 
 def test_lane_shapes_on_a_girder_line_and_their_slopes():
-    modes = deck_modes(grillage.teesta_deck())
-    y2 = girder_lines(modes.deck)[1]
+    modes = deck_modes(teesta_deck_bridge())
+    y2 = girder_lines(modes.bridge)[1]
     x = np.linspace(0.0, 50.0, 7)
     mesh = modes.mesh
     nodal = modes.nodal[mesh.dof(1, np.arange(mesh.n_x)[:, None], np.array([0, 1]))]
@@ -229,7 +230,7 @@ def test_lane_shapes_on_a_girder_line_and_their_slopes():
 
 def test_continuous_deck_statics():
     deck = plain_deck(spans=(20.0, 25.0), elements=18, slab_flexural_rigidity=3e7,
-                      girder_torsional_rigidity=1e8)
+                      torsional_rigidity=1e8)
     eff = deck_effects(deck_modes(deck))
     g = eff.influence(np.array([10.0, 31.0]), np.array([1.2, -4.0]))
     reactions = sum(g[:, effect(eff, k, f"support_{j}", "reaction")]
@@ -237,8 +238,8 @@ def test_continuous_deck_statics():
     assert np.allclose(reactions, 1.0, rtol=1e-9)
     # rigid strips: every girder carries a fifth of a load on the axis; the pier
     # moment of a two-span beam under a unit load at a in span 1 (three-moment eq.)
-    rigid = deck_effects(deck_modes(replace(deck, slab_flexural_rigidity=1e17,
-                                            girder_torsional_rigidity=0.0)))
+    rigid = deck_effects(deck_modes(plain_deck(spans=(20.0, 25.0), elements=18,
+                                               slab_flexural_rigidity=1e17)))
     a, l1, l2 = 10.0, 20.0, 25.0
     pier = -a * (l1**2 - a**2) / l1 / (2 * (l1 + l2))
     gp = rigid.influence(np.array(a), np.array(0.0))
@@ -246,12 +247,27 @@ def test_continuous_deck_statics():
         assert gp[effect(rigid, k, "support_1", "moment")] == pytest.approx(pier / 5, rel=1e-5)
 
 
-@pytest.mark.parametrize("field, value", [("girders", 1), ("spacing", 0.0),
-                                          ("elements", 21), ("damping_ratio", 1.0),
-                                          ("girder_torsional_rigidity", -1.0)])
-def test_bad_deck_names_the_field(field, value):
-    with pytest.raises(ValueError, match=f"Deck.{field}"):
-        replace(plain_deck(), **{field: value})
+@pytest.mark.parametrize("field, value", [("count", 1), ("spacing", 0.0),
+                                          ("torsional_rigidity", -1.0),
+                                          ("transverse_every", 0)])
+def test_bad_section_names_the_field(field, value):
+    with pytest.raises(ValueError, match=f"Girders.{field}"):
+        replace(plain_deck().girders, **{field: value})
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(elements=21), "Bridge.elements = 21"),
+    (dict(lanes=({"y": 5.5},)), r"Bridge.lanes\[0\].y = 5.5"),
+    (dict(flexural_rigidity=1e10), "leave flexural_rigidity"),
+    (dict(end_supports="fixed"), "pinned bearings")])
+def test_bad_deck_bridge_names_the_field(change, message):
+    with pytest.raises(ValueError, match=message):
+        replace(plain_deck(), **change)
+
+
+def test_lanes_need_a_deck():
+    with pytest.raises(ValueError, match="Bridge.lanes"):
+        Girder(spans=(30.0,), flexural_rigidity=EI, mass_per_length=M, lanes=({"y": 1.0},))
 
 
 def test_lane_outside_the_outer_girders_is_refused():

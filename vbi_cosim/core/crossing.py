@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .grillage import on_wheel_lanes
 from .modal import ModalBasis, modal_basis
 from .params import Scenario, travel_distance
 from .road import RoadProfile, lane_road, road_profile
@@ -239,12 +240,13 @@ def crossing(scenario: Scenario, profile: RoadProfile | None = None,
     and as ``road.road_profile`` does for a bad measured profile. ``profile`` is
     lane 0's; other lanes' are drawn from ``road.lane_road`` of the scenario's road."""
     vehicle, dofs, wheels = traffic_model(scenario)
+    kinematics = wheel_kinematics(scenario, wheels, vehicle)
     basis = modal_basis(scenario.bridge) if basis is None else basis
+    basis = on_wheel_lanes(basis, scenario.bridge, kinematics.lane)   # a deck's lanes
     check_newmark_stability(scenario, vehicle, basis)
     profiles = lane_profiles(scenario, profile)
     n = step_count(scenario)
     t = np.arange(n + 1) * scenario.run.time_step
-    kinematics = wheel_kinematics(scenario, wheels, vehicle)
     x = kinematics.positions(t)
     for lane, p in profiles.items():
         if not np.any(kinematics.lane == lane):

@@ -2,6 +2,10 @@
 and torsion; its modes, the mode shapes along any lane line, and load effects at
 points of the deck (girder deflections and moments, bearing reactions).
 
+The bridge is a ``params.Girder`` with ``girders`` (``params.Girders``: count,
+spacing, the girder and slab section) over its ``spans``, with its ``elements``
+(girder elements along the deck), ``modes`` and ``damping_ratio``.
+
 Geometry and DOFs (SI units, ``docs/physics.md`` sections 2 and 9). x runs along
 the deck from the left end, y across it from the deck axis, z up. Girder g
 (g = 1 .. n) lies on the line y_g = (g - (n + 1) / 2) s, s the spacing, girder 1 at
@@ -62,127 +66,34 @@ E(t) = E_static(F(t)) + sum_n E_n (q_n - p_n / omega_n^2), p_n = -sum_i phi_n(x_
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
 
 from . import beam
-from .params import EI_RANGE, LENGTH_RANGE, MASS_RANGE, MAX_ELEMENTS, Girder
+from .load_effects import EFFECT_UNITS
+from .params import Bridge, Girder
 
-__all__ = ["Deck", "DeckEffects", "DeckMesh", "DeckModes", "DeckPoint", "TEESTA_DECK_CITATION",
+__all__ = ["DeckEffects", "DeckMesh", "DeckModes", "DeckPoint", "LaneBasis", "LaneEffects",
            "assemble", "deck_effects", "deck_mesh", "deck_modes", "girder_lines",
-           "lane_weights", "response_points", "teesta_deck"]
+           "lane_basis", "lane_effects", "lane_weights", "line_girder", "on_wheel_lanes",
+           "response_points"]
 
 _W, _WX, _WY = 0, 1, 2
 
 
-def _number(name: str, value, low: float, high: float, zero: bool = False) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"Deck.{name} = {value!r}: expected a finite number")
-    if zero and value == 0:
-        return
-    if not low <= value <= high:
-        allowed = f"0 or in [{low:g}, {high:g}]" if zero else f"in [{low:g}, {high:g}]"
-        raise ValueError(f"Deck.{name} = {value!r}: must be {allowed}")
+def line_girder(bridge: Bridge) -> Girder:
+    """One girder of the deck as a line beam (``params.Girder``): its mesh is the
+    deck's x mesh."""
+    g = bridge.girders
+    return Girder(spans=bridge.span_lengths, flexural_rigidity=g.flexural_rigidity,
+                  mass_per_length=g.mass_per_length, elements=bridge.elements, modes=1)
 
 
-@dataclass(frozen=True)
-class Deck:
-    """A girder-and-slab grillage (see the module docstring): ``girders`` equal
-    girders at ``spacing`` under a slab, over ``spans`` (simple spans: one; a
-    girder continuous over interior supports: several). Each field's unit is in its
-    docstring; construction validates every field and names a bad one."""
-
-    spans: tuple
-    """Span lengths [m], left to right (one number: a simple span)."""
-    girders: int
-    """Number of girders n >= 2."""
-    spacing: float
-    """Distance s between adjacent girders [m]."""
-    girder_flexural_rigidity: float
-    """EI of one girder, composite with its share of the slab [N m^2]."""
-    girder_torsional_rigidity: float
-    """St-Venant GJ of one girder [N m^2] (0: none)."""
-    girder_mass_per_length: float
-    """Mass per length of one girder with its share of the slab [kg/m]."""
-    girder_torsional_inertia: float
-    """Mass moment of inertia per length about the girder axis [kg m] (0: none)."""
-    slab_flexural_rigidity: float
-    """Transverse bending stiffness of the slab per unit width along x [N m^2/m]
-    (E t^3 / 12 of a slab of thickness t; 0: no transverse members)."""
-    slab_torsional_rigidity: float
-    """Torsional stiffness of the slab strips per unit width [N m^2/m] (G t^3 / 6 in
-    the grillage analogy; 0: none)."""
-    elements: int = 20
-    """Girder elements along the whole deck (each span at least 2, a node at every
-    support and midspan)."""
-    transverse_every: int = 1
-    """A transverse strip on every k-th node line (and on the support lines)."""
-    modes: int = 20
-    """Number of modes kept."""
-    damping_ratio: float = 0.05
-    """Modal damping ratio of every mode [-], in [0, 1)."""
-    twist_fixed_at_supports: bool = False
-    """True: each bearing also holds its girder's rotation about x (twin bearings or
-    an end diaphragm); needed when no strips tie the girders (slab EI = 0)."""
-
-    def __post_init__(self):
-        spans = self.spans
-        if isinstance(spans, (int, float)) and not isinstance(spans, bool):
-            spans = (spans,)
-        if not isinstance(spans, (tuple, list)) or not spans:
-            raise ValueError(f"Deck.spans = {self.spans!r}: expected span lengths [m]")
-        for s in spans:
-            _number("spans", s, *LENGTH_RANGE)
-        object.__setattr__(self, "spans", tuple(float(s) for s in spans))
-        if isinstance(self.girders, bool) or not isinstance(self.girders, int) \
-                or not 2 <= self.girders <= 100:
-            raise ValueError(f"Deck.girders = {self.girders!r}: expected a whole number "
-                             "from 2 to 100")
-        _number("spacing", self.spacing, *LENGTH_RANGE)
-        _number("girder_flexural_rigidity", self.girder_flexural_rigidity, *EI_RANGE)
-        _number("girder_torsional_rigidity", self.girder_torsional_rigidity, *EI_RANGE,
-                zero=True)
-        _number("girder_mass_per_length", self.girder_mass_per_length, *MASS_RANGE)
-        _number("girder_torsional_inertia", self.girder_torsional_inertia, *MASS_RANGE,
-                zero=True)
-        _number("slab_flexural_rigidity", self.slab_flexural_rigidity, 1e-6, 1e20, zero=True)
-        _number("slab_torsional_rigidity", self.slab_torsional_rigidity, 1e-6, 1e20,
-                zero=True)
-        for name, low, high in (("elements", 2 * len(self.spans), MAX_ELEMENTS),
-                                ("transverse_every", 1, MAX_ELEMENTS), ("modes", 1, 10_000)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-                raise ValueError(f"Deck.{name} = {value!r}: expected a whole number from "
-                                 f"{low} to {high}")
-        if len(self.spans) == 1 and self.elements % 2:
-            raise ValueError(f"Deck.elements = {self.elements}: a simple span needs an even "
-                             "number (a node at midspan)")
-        if not isinstance(self.damping_ratio, (int, float)) or isinstance(self.damping_ratio, bool) \
-                or not 0.0 <= self.damping_ratio < 1.0:
-            raise ValueError(f"Deck.damping_ratio = {self.damping_ratio!r}: must be in [0, 1)")
-        if not isinstance(self.twist_fixed_at_supports, bool):
-            raise ValueError(f"Deck.twist_fixed_at_supports = {self.twist_fixed_at_supports!r}: "
-                             "expected true or false")
-
-    @property
-    def span(self) -> float:
-        """Deck length [m], the sum of the spans."""
-        return float(math.fsum(self.spans))
-
-    @property
-    def line_girder(self) -> Girder:
-        """One girder as a line beam (``params.Girder``): its mesh is the deck's x mesh."""
-        return Girder(spans=self.spans, flexural_rigidity=self.girder_flexural_rigidity,
-                      mass_per_length=self.girder_mass_per_length, elements=self.elements,
-                      modes=1)
-
-
-def girder_lines(deck: Deck) -> np.ndarray:
+def girder_lines(bridge: Bridge) -> np.ndarray:
     """(n,) y of each girder [m] from the deck axis, girder 1 first (smallest y)."""
-    return (np.arange(deck.girders) - 0.5 * (deck.girders - 1)) * deck.spacing
+    return np.array(bridge.girders.lines)
 
 
 @dataclass(frozen=True)
@@ -226,46 +137,47 @@ class DeckMesh:
         return np.sort(np.concatenate(held))
 
 
-def deck_mesh(deck: Deck) -> DeckMesh:
-    """The ``DeckMesh`` of a deck: the x mesh of ``deck.line_girder``, strip lines
+def deck_mesh(bridge: Bridge) -> DeckMesh:
+    """The ``DeckMesh`` of a deck: the x mesh of ``line_girder(bridge)``, strip lines
     every ``transverse_every`` nodes plus the support lines and the last line."""
-    line = deck.line_girder
+    line = line_girder(bridge)
     x = beam.mesh(line).nodes
     supports = np.array(line.supports)
     support_nodes = np.array([int(np.argmin(np.abs(x - s))) for s in supports])
-    strips = set(range(0, x.size, deck.transverse_every)) | set(support_nodes.tolist()) \
+    strips = set(range(0, x.size, bridge.girders.transverse_every)) | set(support_nodes.tolist()) \
         | {x.size - 1}
     strips = np.array(sorted(strips))
     xs = x[strips]
     edges = np.concatenate([[xs[0]], 0.5 * (xs[1:] + xs[:-1]), [xs[-1]]])
     width = np.diff(edges)
-    return DeckMesh(x=x, y=girder_lines(deck), strips=strips, strip_width=width,
-                    support_nodes=support_nodes, span=deck.span,
-                    twist_fixed=deck.twist_fixed_at_supports)
+    return DeckMesh(x=x, y=girder_lines(bridge), strips=strips, strip_width=width,
+                    support_nodes=support_nodes, span=float(bridge.span),
+                    twist_fixed=bridge.girders.twist_fixed_at_supports)
 
 
 def _torsion(rigidity: float, length: float) -> np.ndarray:
     return rigidity / length * np.array([[1.0, -1.0], [-1.0, 1.0]])
 
 
-def assemble(deck: Deck, mesh: DeckMesh | None = None) -> tuple[np.ndarray, np.ndarray]:
+def assemble(bridge: Bridge, mesh: DeckMesh | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Stiffness and mass matrices (n_dof x n_dof, dense) of the unsupported grillage."""
-    mesh = deck_mesh(deck) if mesh is None else mesh
+    mesh = deck_mesh(bridge) if mesh is None else mesh
+    deck = bridge.girders
     n = mesh.n_dof
     k = np.zeros((n, n))
     m = np.zeros((n, n))
     lengths = np.diff(mesh.x)
     for g in range(mesh.y.size):
         for e, le in enumerate(lengths):
-            kb, mb = beam.element_matrices(deck.girder_flexural_rigidity,
-                                           deck.girder_mass_per_length, le)
+            kb, mb = beam.element_matrices(deck.flexural_rigidity,
+                                           deck.mass_per_length, le)
             bend = mesh.dof(g, [e, e, e + 1, e + 1], [_W, _WX, _W, _WX])
             k[np.ix_(bend, bend)] += kb
             m[np.ix_(bend, bend)] += mb
             twist = mesh.dof(g, [e, e + 1], _WY)
-            if deck.girder_torsional_rigidity > 0:
-                k[np.ix_(twist, twist)] += _torsion(deck.girder_torsional_rigidity, le)
-            m[np.ix_(twist, twist)] += deck.girder_torsional_inertia * le / 6.0 \
+            if deck.torsional_rigidity > 0:
+                k[np.ix_(twist, twist)] += _torsion(deck.torsional_rigidity, le)
+            m[np.ix_(twist, twist)] += deck.torsional_inertia * le / 6.0 \
                 * np.array([[2.0, 1.0], [1.0, 2.0]])
     for j, width in zip(mesh.strips, mesh.strip_width):
         ei = deck.slab_flexural_rigidity * width
@@ -292,7 +204,7 @@ class DeckModes:
     """Modes of a grillage: angular frequencies [rad/s] and mass-normalised mode
     vectors over every DOF of the model (zero at the held DOFs)."""
 
-    deck: Deck
+    bridge: Bridge
     mesh: DeckMesh
     omega: np.ndarray
     """(N,) omega_n [rad/s], ascending."""
@@ -309,7 +221,7 @@ class DeckModes:
 
     @property
     def damping_ratio(self) -> float:
-        return self.deck.damping_ratio
+        return self.bridge.damping_ratio
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -332,16 +244,17 @@ class DeckModes:
         return self.nodal[self.mesh.dof(g, j, _W)]
 
 
-def deck_modes(deck: Deck) -> DeckModes:
-    """The lowest ``deck.modes`` modes of the grillage (module docstring).
+def deck_modes(bridge: Bridge) -> DeckModes:
+    """The lowest ``bridge.modes`` modes of the grillage (module docstring).
     Raises ValueError if the model has fewer free DOFs with mass."""
-    mesh = deck_mesh(deck)
-    k, m = assemble(deck, mesh)
+    mesh = deck_mesh(bridge)
+    k, m = assemble(bridge, mesh)
+    n_modes = bridge.modes
     free = _free(k, mesh)
     heavy = free[np.diag(m)[free] > 0.0]
     light = np.setdiff1d(free, heavy)
-    if deck.modes > heavy.size:
-        raise ValueError(f"Deck.modes = {deck.modes}: the grillage has {heavy.size} free "
+    if n_modes > heavy.size:
+        raise ValueError(f"Bridge.modes = {n_modes}: the grillage has {heavy.size} free "
                          "DOFs with mass; use fewer modes or more elements")
     k_hh = k[np.ix_(heavy, heavy)]
     recovery = np.zeros((light.size, heavy.size))
@@ -351,15 +264,15 @@ def deck_modes(deck: Deck) -> DeckModes:
         k_hh = k_hh + k_lh.T @ recovery
         k_hh = 0.5 * (k_hh + k_hh.T)
     w2, vec = scipy.linalg.eigh(k_hh, m[np.ix_(heavy, heavy)],
-                                subset_by_index=[0, deck.modes - 1])
-    nodal = np.zeros((mesh.n_dof, deck.modes))
+                                subset_by_index=[0, n_modes - 1])
+    nodal = np.zeros((mesh.n_dof, n_modes))
     nodal[heavy] = vec
     nodal[light] = recovery @ vec
     w = nodal[0::3]
     big = np.abs(w) > 1e-3 * np.abs(w).max(axis=0)
     first = np.argmax(big, axis=0)
-    nodal *= np.sign(w[first, np.arange(deck.modes)])
-    return DeckModes(deck=deck, mesh=mesh, omega=np.sqrt(np.maximum(w2, 0.0)), nodal=nodal)
+    nodal *= np.sign(w[first, np.arange(n_modes)])
+    return DeckModes(bridge=bridge, mesh=mesh, omega=np.sqrt(np.maximum(w2, 0.0)), nodal=nodal)
 
 
 def lane_weights(mesh: DeckMesh, x, y, derivative: bool = False):
@@ -415,13 +328,13 @@ class DeckPoint:
     """Effects at the point: deflection, moment, reaction."""
 
 
-def response_points(deck: Deck) -> tuple:
+def response_points(bridge: Bridge) -> tuple:
     """Per girder: each midspan (deflection, moment) and each support (reaction; the
     moment too over an interior support), girder 1 first."""
-    line = deck.line_girder
+    line = line_girder(bridge)
     sup = line.supports
     points = []
-    for g, y in enumerate(girder_lines(deck), start=1):
+    for g, y in enumerate(girder_lines(bridge), start=1):
         for i, x in enumerate(line.midspans):
             points.append(DeckPoint(f"girder_{g}_midspan_{i + 1}", x, float(y), g,
                                     ("deflection", "moment")))
@@ -490,10 +403,11 @@ class DeckEffects:
 
 def deck_effects(modes: DeckModes) -> DeckEffects:
     """The load-effect operators of the grillage of ``modes`` at ``response_points``."""
-    deck, mesh = modes.deck, modes.mesh
-    k, _ = assemble(deck, mesh)
+    bridge, mesh = modes.bridge, modes.mesh
+    deck = bridge.girders
+    k, _ = assemble(bridge, mesh)
     free = _free(k, mesh)
-    points = response_points(deck)
+    points = response_points(bridge)
     keys = tuple((p.name, e) for p in points for e in p.effects)
     n_eff = len(keys)
     functional = np.zeros((mesh.n_dof, n_eff))
@@ -516,8 +430,8 @@ def deck_effects(modes: DeckModes) -> DeckEffects:
             reaction_adjust[d, c] = 1.0
         else:
             e, local, sign = (j, 1, -1.0) if j < ne else (j - 1, 3, 1.0)
-            kb, _ = beam.element_matrices(deck.girder_flexural_rigidity,
-                                          deck.girder_mass_per_length,
+            kb, _ = beam.element_matrices(deck.flexural_rigidity,
+                                          deck.mass_per_length,
                                           mesh.x[e + 1] - mesh.x[e])
             bend = mesh.dof(g, [e, e, e + 1, e + 1], [_W, _WX, _W, _WX])
             functional[bend, c] = sign * kb[local]
@@ -532,29 +446,122 @@ def deck_effects(modes: DeckModes) -> DeckEffects:
                        own_sign=own_sign)
 
 
-TEESTA_DECK_CITATION = (
-    "Teesta Bridge span (Adhikary et al., 'Dynamic Impact Factor Determination of an "
-    "Existing Pre-stressed Concrete I-Girder Bridge Using Vehicle-Bridge Interaction "
-    "Modelling', JCEC 2021, section 6.1 and the bridge description): 50 m simple span, "
-    "5 pre-stressed I-girders, 200 mm cast-in-situ slab, deck width 12.11 m (cited). "
-    "EI = 6.96e10 N m^2 and m = 6818.5 kg/m: the paper's 'bridge girder' of its "
-    "single-lane model, taken here as one girder with its share of the slab (an "
-    "interpretation; the paper does not say whether the value is per girder). "
-    "Assumed: girder spacing 12.11 m / 5 = 2.422 m; slab E = 3.4e10 Pa, "
-    "nu = 0.2 (G = 1.417e10 Pa), so slab EI = E t^3/12 = 2.267e7 N m^2/m and GJ = "
-    "G t^3/6 = 1.889e7 N m^2/m per width (Hambly's grillage analogy); girder St-Venant "
-    "J = 0.05 m^4 (GJ = 7.08e8 N m^2); girder torsional mass m r^2 with r = 0.8 m "
-    "(4364 kg m); 5 % modal damping (the paper's).")
+@dataclass(frozen=True)
+class LaneBasis:
+    """The deck's modes as the wheels of a crossing see them, each wheel on its lane
+    line: the interface of ``modal.ModalBasis`` (``span``, ``elements``, ``omega``,
+    ``damping_ratio``, ``n_modes``, ``frequencies_hz``, ``shapes``, ``slopes``).
+    ``shapes(x)`` of positions x (..., n_w), the wheels on the last axis, gives wheel
+    i's shapes along ``wheel_y[i]``; positions whose last axis is not the wheels'
+    (a midspan) are taken on the first wheel's lane line."""
+
+    modes: DeckModes
+    wheel_y: np.ndarray
+    """(n_w,) lane line y [m] of each wheel."""
+
+    @property
+    def span(self) -> float:
+        return self.modes.span
+
+    @property
+    def elements(self) -> int:
+        return self.modes.mesh.n_x - 1
+
+    @property
+    def nodes(self) -> np.ndarray:
+        return self.modes.mesh.x
+
+    @property
+    def omega(self) -> np.ndarray:
+        return self.modes.omega
+
+    @property
+    def damping_ratio(self) -> float:
+        return self.modes.damping_ratio
+
+    @property
+    def n_modes(self) -> int:
+        return self.modes.n_modes
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return self.modes.frequencies_hz
+
+    def lines(self, x) -> np.ndarray:
+        """The lane line y [m] of each of the positions x."""
+        x = np.asarray(x, dtype=float)
+        if x.ndim and x.shape[-1] == self.wheel_y.size:
+            return self.wheel_y
+        return self.wheel_y[0]
+
+    def shapes(self, x) -> np.ndarray:
+        """phi_n at the positions x [m] on their lane lines, x.shape + (N,)."""
+        return self.modes.lane_shapes(x, self.lines(x))
+
+    def slopes(self, x) -> np.ndarray:
+        """d phi_n / dx at the positions x [m] on their lane lines, x.shape + (N,)."""
+        return self.modes.lane_slopes(x, self.lines(x))
 
 
-def teesta_deck(elements: int = 20, modes: int = 20) -> Deck:
-    """The Teesta Bridge's 5-girder deck (``TEESTA_DECK_CITATION`` says what is cited
-    and what is assumed)."""
-    e_slab, nu, t = 3.4e10, 0.2, 0.2
-    g_slab = e_slab / (2.0 * (1.0 + nu))
-    return Deck(spans=(50.0,), girders=5, spacing=12.11 / 5,
-                girder_flexural_rigidity=6.96e10, girder_torsional_rigidity=g_slab * 0.05,
-                girder_mass_per_length=6818.5, girder_torsional_inertia=6818.5 * 0.8**2,
-                slab_flexural_rigidity=e_slab * t**3 / 12.0,
-                slab_torsional_rigidity=g_slab * t**3 / 6.0,
-                elements=elements, transverse_every=1, modes=modes, damping_ratio=0.05)
+def lane_basis(bridge: Bridge) -> LaneBasis:
+    """The ``LaneBasis`` of a deck bridge with every wheel on its first lane line
+    (``on_wheel_lanes`` puts the wheels of a crossing on theirs)."""
+    return LaneBasis(deck_modes(bridge), np.array(bridge.lane_lines[:1]))
+
+
+def on_wheel_lanes(basis, bridge: Bridge, wheel_lanes):
+    """``basis`` with the wheels on the lane lines of their lanes (a ``LaneBasis``;
+    wheel_lanes (n_w,) lane numbers into ``bridge.lane_lines``); any other basis
+    unchanged."""
+    if not isinstance(basis, LaneBasis):
+        return basis
+    y = np.asarray(bridge.lane_lines, dtype=float)[np.asarray(wheel_lanes, dtype=int)]
+    return replace(basis, wheel_y=y)
+
+
+@dataclass(frozen=True)
+class LaneEffects:
+    """The deck's load effects as the wheels of a crossing load it: the interface of
+    ``load_effects.LoadEffects`` (``points``, ``keys``, ``basis``, ``modal``,
+    ``adjoint``, ``units``, ``influence``, ``static``, ``response``) with positions
+    (..., n_w) on the wheels' lane lines (``basis.wheel_y``)."""
+
+    deck: DeckEffects
+    basis: LaneBasis
+
+    @property
+    def points(self) -> tuple:
+        return self.deck.points
+
+    @property
+    def keys(self) -> tuple:
+        return self.deck.keys
+
+    @property
+    def modal(self) -> np.ndarray:
+        return self.deck.modal
+
+    @property
+    def adjoint(self) -> np.ndarray:
+        return self.deck.adjoint
+
+    @property
+    def units(self) -> dict:
+        return {f"{p}_{e}": EFFECT_UNITS[e] for p, e in self.keys}
+
+    def influence(self, x) -> np.ndarray:
+        """G of unit downward forces at positions x (..., n_w) on the wheels' lanes."""
+        return self.deck.influence(x, self.basis.lines(x))
+
+    def static(self, positions, forces) -> np.ndarray:
+        return np.einsum("tik,ti->tk", self.influence(positions), forces)
+
+    def response(self, q, positions, forces, corrected: bool = True) -> np.ndarray:
+        """E(t) (n_t, n_effects), as ``DeckEffects.response`` on the wheels' lanes."""
+        return self.deck.response(q, positions, self.basis.lines(positions), forces,
+                                  corrected)
+
+
+def lane_effects(basis: LaneBasis) -> LaneEffects:
+    """The ``LaneEffects`` of the deck of ``basis`` at ``response_points``."""
+    return LaneEffects(deck_effects(basis.modes), basis)

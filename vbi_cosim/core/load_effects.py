@@ -39,7 +39,7 @@ from .params import Bridge
 from .results import Result
 
 __all__ = ["EFFECT_UNITS", "LoadEffects", "OutputPoint", "crossing_load_effects", "effect_arrays",
-           "effect_extremes", "governing_impact_factor", "governing_ratio", "imported_load_effects", "load_effects",
+           "effect_extremes", "girder_shares", "governing_impact_factor", "governing_ratio", "imported_load_effects", "load_effects",
            "output_points", "point_summary", "with_load_effects"]
 
 EFFECT_UNITS = {"deflection": "m", "moment": "N m", "reaction": "N"}
@@ -141,9 +141,14 @@ def _node_index(nodes: np.ndarray, x: float, span: float, name: str) -> int:
 
 def load_effects(bridge: Bridge, basis: ModalBasis) -> LoadEffects:
     """The load-effect operators of a beam bridge (its FE girder) and its modal
-    basis (``modal.modal_basis(bridge)``)."""
+    basis (``modal.modal_basis(bridge)``); of a deck (``bridge.girders``) the
+    grillage's ``grillage.LaneEffects`` at its girders' points, on the lanes of the
+    basis's wheels."""
     if bridge.modes_file is not None:
         return imported_load_effects(bridge, basis)
+    if bridge.girders is not None:
+        from .grillage import lane_effects        # the grillage builds on this module
+        return lane_effects(basis)
     mesh = beam.mesh(bridge)
     k, m = beam.assemble_mesh(mesh)
     free = beam.free_dofs(mesh)
@@ -243,13 +248,47 @@ def governing_impact_factor(dynamic, static) -> float:
     return governing_ratio(*effect_extremes(dynamic), *effect_extremes(static))
 
 
+def girder_shares(effects, dynamic: dict, static: dict) -> dict:
+    """{(point name, effect): (share, static_share)} of the points of a deck's
+    girders (points with a ``girder``): the girder's part of the sum over all
+    girders at the same place (``girder_<g>_<place>``) at the instant that sum is
+    at its governing extreme (the sign of the static sum's larger magnitude, as
+    ``governing_ratio``), of the run and of its static crossing. The shares of a
+    place add up to 1; a girder working against the others has a negative one.
+    Empty for a line bridge."""
+    places = {}
+    for p in effects.points:
+        if getattr(p, "girder", None) is None:
+            return {}
+        place = p.name.split("_", 2)[2]                  # girder_<g>_<place>
+        for e in p.effects:
+            places.setdefault((place, e), []).append(p.name)
+    out = {}
+    for (place, e), names in places.items():
+        d_total = sum(np.asarray(dynamic[f"{n}_{e}"]) for n in names)
+        s_total = sum(np.asarray(static[f"{n}_{e}"]) for n in names)
+        s_max, s_min = effect_extremes(s_total)
+        pick = np.argmin if abs(s_min) > abs(s_max) else np.argmax
+        i, j = pick(d_total), pick(s_total)
+        for n in names:
+            share = dynamic[f"{n}_{e}"][i] / d_total[i] if d_total[i] else np.nan
+            static_share = static[f"{n}_{e}"][j] / s_total[j] if s_total[j] else np.nan
+            out[(n, e)] = (float(share), float(static_share))
+    return out
+
+
 def point_summary(effects: LoadEffects, dynamic: dict, static: dict) -> dict:
-    """The ``points`` entry of summary.json: per point ``x_m`` and per effect max,
-    min, static_max, static_min [SI] and impact_factor, from ``effect_arrays`` of a
-    run and of its static crossing."""
+    """The ``points`` entry of summary.json: per point ``x_m`` (and on a deck
+    ``y_m``) and per effect max, min, static_max, static_min [SI] and
+    impact_factor, from ``effect_arrays`` of a run and of its static crossing; on
+    a deck also ``share`` and ``static_share``, the girder's part of the total over
+    the girders (``girder_shares``)."""
+    shares = girder_shares(effects, dynamic, static)
     out = {}
     for p in effects.points:
         entry = {"x_m": float(p.x)}
+        if hasattr(p, "y"):                              # a point of a deck
+            entry["y_m"] = float(p.y)
         for e in p.effects:
             key = f"{p.name}_{e}"
             d_max, d_min = effect_extremes(dynamic[key])
@@ -258,6 +297,8 @@ def point_summary(effects: LoadEffects, dynamic: dict, static: dict) -> dict:
                         "static_min": s_min,
                         "impact_factor": governing_impact_factor(dynamic[key],
                                                                  static[key])}
+            if (p.name, e) in shares:
+                entry[e]["share"], entry[e]["static_share"] = shares[(p.name, e)]
         out[p.name] = entry
     return out
 

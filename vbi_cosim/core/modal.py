@@ -69,9 +69,14 @@ class ModalBasis:
 def modal_basis(bridge: Bridge) -> ModalBasis:
     """Lowest ``bridge.modes`` modes from the consistent-mass eigenproblem (or the
     statically condensed one if ``bridge.condense_rotations``) of the beam on
-    ``beam.mesh(bridge)``, or those of ``bridge.modes_file``."""
+    ``beam.mesh(bridge)``, or those of ``bridge.modes_file``; of a deck
+    (``bridge.girders``) the grillage's ``grillage.LaneBasis``, its wheels on the
+    first lane line until ``grillage.on_wheel_lanes`` puts them on theirs."""
     if bridge.modes_file is not None:
         return imported_basis(bridge)
+    if bridge.girders is not None:
+        from .grillage import lane_basis          # the grillage builds on this module's peers
+        return lane_basis(bridge)
     beam_mesh = beam.mesh(bridge)
     k, m = beam.assemble_mesh(beam_mesh)
     free = beam.free_dofs(beam_mesh)

@@ -20,7 +20,7 @@ __all__ = ["CONTACTS", "DIRECTIONS", "EI_RANGE", "GRAVITY", "KMH", "LENGTH_RANGE
            "MAX_ELEMENTS", "MAX_PROFILE_SAMPLES", "MAX_SPEED", "MAX_STEPS",
            "MAX_STEP_MODES", "METHODS", "ROAD_CLASSES", "STATIC_LOADS",
            "STIFFNESS_RANGE", "SUPPORTS", "VEHICLE_MODELS", "Axle", "Body", "Bridge",
-           "Girder", "HalfCar", "PlanarVehicle", "Road", "Run", "Scenario", "Segment",
+           "Girder", "Girders", "HalfCar", "Lane", "PlanarVehicle", "Road", "Run", "Scenario", "Segment",
            "SprungMass", "TrafficVehicle", "Vehicle", "field_names",
            "travel_distance"]
 
@@ -145,6 +145,138 @@ class Segment:
         return cls(**kwargs)
 
 
+@dataclass(frozen=True)
+class Girders:
+    """The cross-section of a girder-and-slab deck (``Girder.girders``; the grillage
+    of ``vbi_cosim.core.grillage``): ``count`` equal girders at ``spacing`` under a
+    slab. Girder g (1 .. count) lies on y_g = (g - (count + 1)/2) spacing from the
+    deck axis, girder 1 at the smallest y."""
+
+    count: int
+    """Number of girders n >= 2."""
+    spacing: float
+    """Distance between adjacent girders [m]."""
+    flexural_rigidity: float
+    """EI of one girder, composite with its share of the slab [N m^2]."""
+    mass_per_length: float
+    """Mass per length of one girder with its share of the slab [kg/m]."""
+    torsional_rigidity: float = 0.0
+    """St-Venant GJ of one girder [N m^2] (0: none)."""
+    torsional_inertia: float = 0.0
+    """Mass moment of inertia per length about the girder axis [kg m] (0: none)."""
+    slab_flexural_rigidity: float = 0.0
+    """Transverse bending stiffness of the slab per unit length of deck [N m^2/m]
+    (E t^3 / 12 of a slab t thick; 0: no transverse members)."""
+    slab_torsional_rigidity: float = 0.0
+    """Torsional stiffness of the slab strips per unit length of deck [N m^2/m]
+    (G t^3 / 6 in the grillage analogy; 0: none)."""
+    transverse_every: int = 1
+    """A transverse strip on every k-th node line (and on the support lines)."""
+    twist_fixed_at_supports: bool = False
+    """True: each bearing also holds its girder's rotation about x (twin bearings or
+    an end diaphragm); needed when no strips tie the girders."""
+    citation: str = ""
+    """Where the values come from, and which are assumed."""
+
+    def __post_init__(self):
+        if isinstance(self.count, bool) or not isinstance(self.count, int) \
+                or not 2 <= self.count <= 100:
+            raise ValueError(f"Girders.count = {self.count!r}: expected a whole number "
+                             "from 2 to 100")
+        _within(self, LENGTH_RANGE, "spacing")
+        _within(self, EI_RANGE, "flexural_rigidity")
+        _within(self, MASS_RANGE, "mass_per_length")
+        _non_negative(self, "torsional_rigidity", high=EI_RANGE[1])
+        _non_negative(self, "torsional_inertia", high=MASS_RANGE[1])
+        _non_negative(self, "slab_flexural_rigidity", "slab_torsional_rigidity", high=1e20)
+        _check("Girders", "transverse_every", self.transverse_every, low=1, low_open=False,
+               high=MAX_ELEMENTS, high_open=False, integer=True)
+        object.__setattr__(self, "transverse_every", int(self.transverse_every))
+        if not isinstance(self.twist_fixed_at_supports, bool):
+            raise ValueError(f"Girders.twist_fixed_at_supports = "
+                             f"{self.twist_fixed_at_supports!r}: expected true or false")
+        if not isinstance(self.citation, str):
+            raise ValueError(f"Girders.citation = {self.citation!r}: expected a text")
+
+    @property
+    def lines(self) -> tuple:
+        """y of each girder line [m], girder 1 first."""
+        return tuple((g - 0.5 * (self.count - 1)) * self.spacing for g in range(self.count))
+
+    @classmethod
+    def from_mapping(cls, value) -> "Girders":
+        """Girders from a mapping of its field names; unknown keys are an error."""
+        if isinstance(value, Girders):
+            return value
+        if not isinstance(value, Mapping):
+            raise ValueError(f"Bridge.girders = {value!r}: expected a table "
+                             "{count, spacing, flexural_rigidity, mass_per_length, ...}")
+        allowed = field_names(cls)
+        unknown = sorted(set(value) - set(allowed))
+        if unknown:
+            raise ValueError(f"Bridge.girders: unknown key(s) {', '.join(unknown)}; "
+                             f"allowed: {', '.join(allowed)}")
+        missing = [k for k in ("count", "spacing", "flexural_rigidity", "mass_per_length")
+                   if k not in value]
+        if missing:
+            raise ValueError(f"Bridge.girders: lacks {', '.join(missing)}")
+        return cls(**value)
+
+
+@dataclass(frozen=True)
+class Lane:
+    """A lane line of a deck: where the wheels of its vehicles run across it."""
+
+    y: float
+    """Transverse position [m] from the deck axis (within the outer girders)."""
+
+    def __post_init__(self):
+        _check("Lane", "y", self.y, low=-LENGTH_RANGE[1], high=LENGTH_RANGE[1])
+
+    @classmethod
+    def from_mapping(cls, value) -> "Lane":
+        if isinstance(value, Lane):
+            return value
+        if not isinstance(value, Mapping) or set(value) != {"y"}:
+            raise ValueError(f"Bridge.lanes: {value!r} is not a table {{y = <m from the "
+                             "deck axis>}}")
+        return cls(y=value["y"])
+
+
+def _check_deck(bridge, ends) -> None:
+    """Convert and check ``girders`` and ``lanes`` of a Girder (in place)."""
+    if bridge.girders is not None:
+        object.__setattr__(bridge, "girders", Girders.from_mapping(bridge.girders))
+        if bridge.modes_file is not None:
+            raise ValueError("Bridge.girders: give girders (a built-in grillage) or "
+                             "modes_file, not both")
+        if bridge.segments or tuple(ends) != ("pinned", "pinned"):
+            raise ValueError("Bridge.girders: the grillage has pinned bearings and one "
+                             "section; segments and fixed end_supports are not available")
+        if bridge.flexural_rigidity is not None or bridge.mass_per_length is not None:
+            raise ValueError("Bridge.girders: the section is the girders'; leave "
+                             "flexural_rigidity and mass_per_length out")
+        if len(bridge.span_lengths) == 1 and bridge.elements % 2:
+            raise ValueError(f"Bridge.elements = {bridge.elements}: a deck of one span "
+                             "needs an even number (a node at midspan)")
+        if bridge.elements < 2 * len(bridge.span_lengths):
+            raise ValueError(f"Bridge.elements = {bridge.elements}: a deck needs at least "
+                             f"two elements a span ({2 * len(bridge.span_lengths)})")
+    if not isinstance(bridge.lanes, (tuple, list)):
+        raise ValueError(f"Bridge.lanes = {bridge.lanes!r}: expected a list of {{y = ...}}")
+    lanes = tuple(Lane.from_mapping(v) for v in bridge.lanes)
+    object.__setattr__(bridge, "lanes", lanes)
+    if lanes and bridge.girders is None:
+        raise ValueError("Bridge.lanes: lanes across the deck need a deck model "
+                         "(Bridge.girders); a line bridge has one line")
+    if bridge.girders is not None:
+        lines = bridge.girders.lines
+        for k, lane in enumerate(lanes):
+            if not lines[0] - 1e-9 <= lane.y <= lines[-1] + 1e-9:
+                raise ValueError(f"Bridge.lanes[{k}].y = {lane.y!r}: outside the outer "
+                                 f"girders, y = {lines[0]:g} .. {lines[-1]:g} m")
+
+
 def _per_span(name: str, value, n_spans: int, bounds) -> tuple:
     """One number, or one per span, as a tuple of n_spans floats (validated)."""
     values = tuple(value) if isinstance(value, (tuple, list)) else (value,) * n_spans
@@ -186,6 +318,8 @@ class Bridge:
     segments = ()
     end_supports = ("pinned", "pinned")
     modes_file = None
+    girders = None
+    lanes = ()
 
     def __post_init__(self):
         spans = self.spans
@@ -223,9 +357,9 @@ class Bridge:
                              ("mass_per_length", MASS_RANGE)):
             value = getattr(self, name)
             if value is None:
-                if self.modes_file is None:
+                if self.modes_file is None and self.girders is None:
                     raise ValueError(f"Bridge.{name} = None: required for a beam bridge "
-                                     "(without modes_file)")
+                                     "(without modes_file or girders)")
                 continue
             if isinstance(value, (tuple, list)) and girder:
                 object.__setattr__(self, name, _per_span(name, value, n_spans, bounds))
@@ -265,8 +399,10 @@ class Bridge:
                              "expected true or false")
         object.__setattr__(self, "elements", int(self.elements))
         object.__setattr__(self, "modes", int(self.modes))
-        if self.modes_file is not None:
-            return                                      # the file bounds the modes
+        if girder:
+            _check_deck(self, ends)
+        if self.modes_file is not None or self.girders is not None:
+            return                      # the file, or the grillage, bounds the modes
         stretches = len(self.node_breaks) - 1
         if self.elements < stretches:
             raise ValueError(f"Bridge.elements = {self.elements}: the girder has "
@@ -305,6 +441,14 @@ class Bridge:
         return tuple(0.5 * (a + b) for a, b in zip(sup[:-1], sup[1:]))
 
     @property
+    def lane_lines(self) -> tuple:
+        """y [m] of each lane line of a deck (``lanes``; one on the axis if none are
+        given); () for a line bridge."""
+        if self.girders is None:
+            return ()
+        return tuple(float(lane.y) for lane in self.lanes) or (0.0,)
+
+    @property
     def reference_midspan(self) -> float:
         """Where ``midspan_displacement`` is taken [m]: the middle of the longest span
         (the first of equal longest spans); span / 2 for one span."""
@@ -332,6 +476,7 @@ class Bridge:
     def is_simple(self) -> bool:
         """One simply supported span of constant section (the closed-form case)."""
         return (len(self.span_lengths) == 1 and not self.segments and self.modes_file is None
+                and self.girders is None
                 and self.end_supports == ("pinned", "pinned")
                 and not isinstance(self.flexural_rigidity, tuple)
                 and not isinstance(self.mass_per_length, tuple))
@@ -379,6 +524,14 @@ class Girder(Bridge):
     modes_file: str | None = None
     """Optional CSV of imported modes (``vbi_cosim.core.modes_file``); the spans still
     give the support positions."""
+    girders: Girders | None = None
+    """A girder-and-slab deck (``Girders`` or a mapping of its fields): the bridge
+    is the grillage of ``vbi_cosim.core.grillage`` over ``spans`` with ``elements``
+    girder elements, ``modes`` modes and ``damping_ratio``; leave
+    flexural_rigidity and mass_per_length out."""
+    lanes: tuple = ()
+    """Lane lines across a deck (``Lane`` or mappings {y}); vehicle lane k runs on
+    ``lanes[k]``. Empty: one lane on the deck axis y = 0."""
 
 
 @dataclass(frozen=True)
@@ -942,6 +1095,15 @@ class Scenario:
                              f"dense {dofs}-DOF system cost {work:.3g} > "
                              f"{MAX_DENSE_WORK:.3g}; use fewer modes or a larger "
                              "Run.time_step")
+        lines = self.bridge.lane_lines
+        for k, tv in enumerate(vehicles):
+            if lines and tv.lane >= len(lines):
+                name = "vehicle" if not self.traffic else f"traffic[{k}]"
+                raise ValueError(f"Scenario.{name}.lane = {tv.lane}: the deck has "
+                                 f"{len(lines)} lane(s) (Bridge.lanes), numbered from 0")
+        if self.run.method == "cosim" and self.bridge.girders is not None:
+            raise ValueError("Run.method = 'cosim': the bridge FMUs model line bridges; a "
+                             "deck (Bridge.girders) runs monolithic only")
         if self.run.method == "cosim" and any(isinstance(tv.vehicle, SprungMass)
                                               for tv in vehicles):
             raise ValueError("Run.method = 'cosim': the vehicle FMUs model planar vehicles "

@@ -10,12 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from .params import (GRAVITY, KMH, Axle, Body, Bridge, Girder, HalfCar, PlanarVehicle,
-                     Road, Run, Scenario, Vehicle)
+from .params import (GRAVITY, KMH, Axle, Body, Bridge, Girder, Girders, HalfCar, Lane,
+                     PlanarVehicle, Road, Run, Scenario, Vehicle)
 
 __all__ = ["PRESETS", "VEHICLE_PRESETS", "VehiclePreset", "continuous_3",
            "continuous_3_bridge", "eu_5_axle", "h20_44", "hl93_truck", "hs20_44", "preset",
-           "preset_name", "teesta", "teesta_bridge", "vehicle_label", "vehicle_preset"]
+           "preset_name", "teesta", "teesta_bridge", "teesta_deck", "teesta_deck_bridge",
+           "vehicle_label", "vehicle_preset"]
 
 TEESTA_PAPER = (
     "S. Adhikary, S. Rana, J. Tasnim, N. Islam, 'Dynamic Impact Factor Determination of "
@@ -200,6 +201,41 @@ def teesta_bridge() -> Bridge:
 def teesta() -> Scenario:
     """Teesta Bridge + H20-44 half-car at 80 km/h on a smooth deck."""
     return Scenario(bridge=teesta_bridge(), vehicle=h20_44(), road=Road(),
+                    run=Run(speed=80 * KMH))
+
+
+TEESTA_DECK_CITATION = (
+    "Teesta Bridge span (the paper of the teesta preset, section 6.1 and its "
+    "description of the bridge): 50 m simple span, 5 pre-stressed I-girders, 200 mm "
+    "cast-in-situ slab, deck width 12.11 m, two lanes, 5 % modal damping (cited). "
+    "EI = 6.96e10 N m^2 and m = 6818.5 kg/m: the paper's 'bridge girder' of its "
+    "single-lane model, taken here as one girder with its share of the slab (an "
+    "interpretation: the paper does not say whether the values are per girder). "
+    "Assumed: girder spacing 12.11 m / 5 = 2.422 m; slab E = 3.4e10 Pa, nu = 0.2 "
+    "(G = 1.417e10 Pa), so slab EI = E t^3/12 = 2.267e7 N m^2/m and GJ = G t^3/6 = "
+    "1.889e7 N m^2/m (Hambly's grillage analogy); girder St-Venant J = 0.05 m^4 "
+    "(GJ = 7.08e8 N m^2); girder torsional mass m r^2 with r = 0.8 m (4364 kg m); "
+    "lanes at y = -1.8 and +1.8 m (3.6 m lanes either side of the axis).")
+
+
+def teesta_deck_bridge(elements: int = 20, modes: int = 20) -> Girder:
+    """The Teesta Bridge span as a 5-girder grillage with two lanes
+    (``TEESTA_DECK_CITATION`` says what is cited and what is assumed)."""
+    e_slab, nu, t = 3.4e10, 0.2, 0.2
+    g_slab = e_slab / (2.0 * (1.0 + nu))
+    girders = Girders(count=5, spacing=12.11 / 5, flexural_rigidity=6.96e10,
+                      mass_per_length=6818.5, torsional_rigidity=g_slab * 0.05,
+                      torsional_inertia=6818.5 * 0.8**2,
+                      slab_flexural_rigidity=e_slab * t**3 / 12.0,
+                      slab_torsional_rigidity=g_slab * t**3 / 6.0,
+                      citation=TEESTA_DECK_CITATION)
+    return Girder(spans=(50.0,), girders=girders, lanes=(Lane(-1.8), Lane(1.8)),
+                  elements=elements, modes=modes, damping_ratio=0.05)
+
+
+def teesta_deck() -> Scenario:
+    """The Teesta deck + H20-44 half-car in lane 0 at 80 km/h on a smooth deck."""
+    return Scenario(bridge=teesta_deck_bridge(), vehicle=h20_44(), road=Road(),
                     run=Run(speed=80 * KMH))
 
 
