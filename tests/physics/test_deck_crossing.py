@@ -181,3 +181,22 @@ def test_static_shares_of_a_rigid_section_are_courbons():
     for effect in ("share", "static_share"):
         total = sum(points[f"girder_{g}_support_0"]["reaction"][effect] for g in range(1, 6))
         assert total == pytest.approx(1.0, rel=1e-12)
+
+
+def test_lane_midspan_deflection_is_the_lane_lines_deflection_under_the_wheels():
+    """The ``lane_<k>_midspan_1`` point is the deck under a wheel of that lane when
+    the wheel is at midspan (the same interpolation, two routes: the point's
+    functional and the crossing's shapes), here at the time grid's midspan step."""
+    bridge = deck(lanes=(Lane(-1.3), Lane(3.7)))
+    axle = SprungMass(mass=10e3, stiffness=1e6)
+    run = Run(speed=20.0, time_step=0.0075, vbi=True, contact="linear", extra_time=0.0)
+    s = Scenario(bridge=bridge, vehicle=axle, road=Road(approach=4.5), run=run,
+                 traffic=(TrafficVehicle(axle, speed=20.0, lane=1),))
+    c, r, e = effects_of(s)
+    i = int(np.argmin(abs(c.positions[:, 0] - L / 2)))
+    assert c.positions[i, 0] == pytest.approx(L / 2, abs=1e-9)
+    plain = effect_arrays(load_effects(bridge, c.basis), r, corrected=False)
+    assert plain["lane_1_midspan_1_deflection"][i] == pytest.approx(
+        r[f"{c.vehicle.wheel_names[0]}_displacement"][i], rel=1e-12)
+    assert "share" not in crossing_load_effects(c, r, static_crossing(c))[2][
+        "lane_1_midspan_1"]["deflection"]

@@ -317,20 +317,21 @@ class DeckPoint:
     """A named point of the deck and the effects reported there."""
 
     name: str
-    """``girder_<g>_midspan_<i>`` or ``girder_<g>_support_<j>``."""
+    """``girder_<g>_midspan_<i>``, ``girder_<g>_support_<j>`` or ``lane_<k>_midspan_<i>``."""
     x: float
     """Position along the deck [m]."""
     y: float
-    """Position across the deck [m] (the girder line)."""
-    girder: int
-    """Girder number g (1 .. n)."""
+    """Position across the deck [m] (the girder or lane line)."""
+    girder: int | None
+    """Girder number g (1 .. n); None for a point of a lane line."""
     effects: tuple
     """Effects at the point: deflection, moment, reaction."""
 
 
 def response_points(bridge: Bridge) -> tuple:
     """Per girder: each midspan (deflection, moment) and each support (reaction; the
-    moment too over an interior support), girder 1 first."""
+    moment too over an interior support), girder 1 first; then per lane line of
+    ``bridge.lane_lines`` (k = 0, 1, ..) the deflection at each midspan."""
     line = line_girder(bridge)
     sup = line.supports
     points = []
@@ -341,6 +342,10 @@ def response_points(bridge: Bridge) -> tuple:
         for j, x in enumerate(sup):
             effects = ("moment", "reaction") if 0 < j < len(sup) - 1 else ("reaction",)
             points.append(DeckPoint(f"girder_{g}_support_{j}", x, float(y), g, effects))
+    for k, y in enumerate(bridge.lane_lines):
+        for i, x in enumerate(line.midspans):
+            points.append(DeckPoint(f"lane_{k}_midspan_{i + 1}", x, float(y), None,
+                                    ("deflection",)))
     return tuple(points)
 
 
@@ -420,6 +425,10 @@ def deck_effects(modes: DeckModes) -> DeckEffects:
     lookup = {p.name: p for p in points}
     for c, (name, effect) in enumerate(keys):
         p = lookup[name]
+        if p.girder is None:                        # a lane line: its interpolation
+            dofs, weights = lane_weights(mesh, np.array(p.x), np.array(p.y))
+            np.add.at(functional[:, c], dofs, weights)
+            continue
         g = p.girder - 1
         j = int(np.argmin(np.abs(mesh.x - p.x)))
         if effect == "deflection":

@@ -255,11 +255,11 @@ def girder_shares(effects, dynamic: dict, static: dict) -> dict:
     at its governing extreme (the sign of the static sum's larger magnitude, as
     ``governing_ratio``), of the run and of its static crossing. The shares of a
     place add up to 1; a girder working against the others has a negative one.
-    Empty for a line bridge."""
+    Empty for a line bridge; points of a lane line have none."""
     places = {}
     for p in effects.points:
-        if getattr(p, "girder", None) is None:
-            return {}
+        if getattr(p, "girder", None) is None:          # a line bridge's, a lane's
+            continue
         place = p.name.split("_", 2)[2]                  # girder_<g>_<place>
         for e in p.effects:
             places.setdefault((place, e), []).append(p.name)
