@@ -48,6 +48,10 @@ UNITS = {
     "segments": "{from [m], to [m], flexural_rigidity [N m^2], mass_per_length [kg/m]}",
     "end_supports": "pinned or fixed, or [left, right]",
     "modes_file": "CSV of imported modes (docs/modes-file.md), relative to this file",
+    "girders": "a deck: {count, spacing [m], flexural_rigidity [N m^2], mass_per_length "
+               "[kg/m] per girder, torsional_rigidity [N m^2], torsional_inertia [kg m], "
+               "slab_flexural_rigidity, slab_torsional_rigidity [N m^2/m], ...}",
+    "lanes": "[{y = m from the deck axis}, ...]: vehicle lane k runs on lanes[k]",
     "damping_ratio": "-", "elements": "-", "modes": "-", "condense_rotations": "true/false",
     "body_mass": "kg", "pitch_inertia": "kg m^2", "front_axle_mass": "kg",
     "rear_axle_mass": "kg", "front_suspension_stiffness": "N/m",
@@ -193,7 +197,7 @@ def scenario_from_dict(doc: dict, base: Scenario | None = None) -> Scenario:
         raise ConfigError(f"configuration: {exc}") from None
 
 
-GIRDER_KEYS = ("spans", "segments", "end_supports", "modes_file")
+GIRDER_KEYS = ("spans", "segments", "end_supports", "modes_file", "girders", "lanes")
 """``[bridge]`` keys that make the bridge a ``Girder`` (as does a per-span list of
 ``flexural_rigidity`` or ``mass_per_length``)."""
 
@@ -229,6 +233,9 @@ def _bridge(values: dict, base: Bridge | None) -> Bridge:
             values["spans"] = ()
         base = base if isinstance(base, Girder) else \
             Girder(**{f.name: getattr(base, f.name) for f in fields(Bridge)})
+        if values.get("girders") is not None:          # a deck: the girders' section
+            values.setdefault("flexural_rigidity", None)
+            values.setdefault("mass_per_length", None)
     bridge = _build(Girder, "bridge", values, base)
     if bridge.is_simple and not given & set(GIRDER_KEYS):
         # one simple span: the plain Bridge it always was (TOML and FMU parameters)
@@ -544,6 +551,10 @@ def bridge_to_dict(b: Bridge) -> dict:
                   "mass_per_length": g.mass_per_length} for g in v]
         elif f.name == "end_supports" and v[0] == v[1]:
             v = v[0]
+        elif f.name == "girders":
+            v = {g.name: getattr(v, g.name) for g in fields(v) if getattr(v, g.name) != ""}
+        elif f.name == "lanes":
+            v = [{"y": lane.y} for lane in v]
         out[f.name] = list(v) if isinstance(v, tuple) else v
     return out
 

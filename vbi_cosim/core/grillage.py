@@ -73,6 +73,7 @@ import scipy.linalg
 
 from . import beam
 from .load_effects import EFFECT_UNITS
+from .modal import ModalBasis
 from .params import Bridge, Girder
 
 __all__ = ["DeckEffects", "DeckMesh", "DeckModes", "DeckPoint", "LaneBasis", "LaneEffects",
@@ -459,7 +460,8 @@ def deck_effects(modes: DeckModes) -> DeckEffects:
 class LaneBasis:
     """The deck's modes as the wheels of a crossing see them, each wheel on its lane
     line: the interface of ``modal.ModalBasis`` (``span``, ``elements``, ``omega``,
-    ``damping_ratio``, ``n_modes``, ``frequencies_hz``, ``shapes``, ``slopes``).
+    ``damping_ratio``, ``n_modes``, ``frequencies_hz``, ``shapes``, ``slopes``,
+    ``static_deflection``).
     ``shapes(x)`` of positions x (..., n_w), the wheels on the last axis, gives wheel
     i's shapes along ``wheel_y[i]``; positions whose last axis is not the wheels'
     (a midspan) are taken on the first wheel's lane line."""
@@ -510,6 +512,8 @@ class LaneBasis:
     def slopes(self, x) -> np.ndarray:
         """d phi_n / dx at the positions x [m] on their lane lines, x.shape + (N,)."""
         return self.modes.lane_slopes(x, self.lines(x))
+
+    static_deflection = ModalBasis.static_deflection
 
 
 def lane_basis(bridge: Bridge) -> LaneBasis:
