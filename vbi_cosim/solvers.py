@@ -31,9 +31,12 @@ def solve(scenario: Scenario, method: str | None = None, **options) -> Result:
     """Run the scenario with ``method`` (default: ``scenario.run.method``) and return
     its ``Result``. The tyre contact is ``scenario.run.contact``; the scenario is
     handed to the solver unchanged. Raises ValueError for a solver that is not
-    installed (the message lists those that are) and for options the solver does
-    not take."""
+    installed (the message lists those that are), for options the solver does
+    not take, and for the co-simulation of a deck (``Bridge.girders``)."""
     method = scenario.run.method if method is None else method
+    if method == "cosim" and scenario.bridge.girders is not None:
+        raise ValueError("method 'cosim': the bridge FMUs model line bridges; a deck "
+                         "(Bridge.girders) runs monolithic only")
     found = available()
     if method not in found:
         raise ValueError(f"method {method!r}: no such solver installed; "

@@ -200,3 +200,10 @@ def test_lane_midspan_deflection_is_the_lane_lines_deflection_under_the_wheels()
         r[f"{c.vehicle.wheel_names[0]}_displacement"][i], rel=1e-12)
     assert "share" not in crossing_load_effects(c, r, static_crossing(c))[2][
         "lane_1_midspan_1"]["deflection"]
+
+
+def test_solve_refuses_the_cosimulation_of_a_deck():
+    from vbi_cosim.solvers import solve
+    s = Scenario(bridge=deck(), vehicle=h20_44(), road=Road(), run=Run(speed=20.0))
+    with pytest.raises(ValueError, match="a deck .* runs monolithic only"):
+        solve(s, method="cosim")
