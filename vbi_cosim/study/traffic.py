@@ -161,6 +161,16 @@ def traffic_table(results) -> Table | None:
     return t
 
 
+def _lanes_text(bridge) -> str:
+    """Where the lanes load the deck: a beam's axis, or a deck's lane lines."""
+    lines = bridge.lane_lines
+    if not lines:
+        return "The deck is a beam: both lanes load it on its axis (no transverse distribution)."
+    where = ", ".join(f"lane {k} on y = {y:g} m" for k, y in enumerate(lines))
+    return (f"The deck is a grillage of {bridge.girders.count} girders ({where}); the "
+            "midspan deflection is that of the first vehicle's lane line.")
+
+
 def traffic_section(table: Table | None, base: Scenario, settings, results=()) -> str:
     """The report section of the ``traffic_table`` (empty if there is none): what
     each traffic is (gap rule, meeting timing), how its IM is defined, its tyre
@@ -198,8 +208,7 @@ def traffic_section(table: Table | None, base: Scenario, settings, results=()) -
         f"+ max(x_m, L - x_m)) / v (a = {a:g} m the wheelbase; the front axles start at "
         f"{starts[0]:g} m and {starts[1]:g} m, each at least the approach off the deck). "
         "Lane 1 has its own roughness "
-        "realisation, drawn from the same seed (`road.lane_road`). The deck is a beam: "
-        "both lanes load it on its axis (no transverse distribution).",
+        "realisation, drawn from the same seed (`road.lane_road`). " + _lanes_text(base.bridge),
         "",
         "IM = max midspan deflection / max midspan deflection of the quasi-static "
         "crossing of the same traffic (the static reference loads of every vehicle on "
