@@ -124,7 +124,7 @@ def test_static_girder_moments_are_the_fe_ones_at_any_mode_count():
     beam = np.where((x >= 0) & (x <= 50.0), np.where(x <= 25.0, x / 2, (50.0 - x) / 2), 0.0)
     total = sum(static[f"girder_{g}_midspan_1_moment"] for g in range(1, 6))
     assert np.allclose(total, beam @ loads, rtol=1e-9, atol=1e-6 * loads.sum())
-    assert points["girder_1_midspan_1"]["y_m"] == pytest.approx(-2 * 12.11 / 5)
+    assert points["girder_1_midspan_1"]["y_m"] == pytest.approx(-2 * 2.422)
     assert points["girder_1_midspan_1"]["x_m"] == pytest.approx(25.0)
 
 

@@ -221,14 +221,11 @@ TEESTA_DECK_CITATION = (
 def teesta_deck_bridge(elements: int = 20, modes: int = 20) -> Girder:
     """The Teesta Bridge span as a 5-girder grillage with two lanes
     (``TEESTA_DECK_CITATION`` says what is cited and what is assumed)."""
-    e_slab, nu, t = 3.4e10, 0.2, 0.2
-    g_slab = e_slab / (2.0 * (1.0 + nu))
-    girders = Girders(count=5, spacing=12.11 / 5, flexural_rigidity=6.96e10,
-                      mass_per_length=6818.5, torsional_rigidity=g_slab * 0.05,
-                      torsional_inertia=6818.5 * 0.8**2,
-                      slab_flexural_rigidity=e_slab * t**3 / 12.0,
-                      slab_torsional_rigidity=g_slab * t**3 / 6.0,
-                      citation=TEESTA_DECK_CITATION)
+    # the values of the citation, rounded as it states them
+    girders = Girders(count=5, spacing=2.422, flexural_rigidity=6.96e10,
+                      mass_per_length=6818.5, torsional_rigidity=7.08e8,
+                      torsional_inertia=4364.0, slab_flexural_rigidity=2.267e7,
+                      slab_torsional_rigidity=1.889e7, citation=TEESTA_DECK_CITATION)
     return Girder(spans=(50.0,), girders=girders, lanes=(Lane(-1.8), Lane(1.8)),
                   elements=elements, modes=modes, damping_ratio=0.05)
 
@@ -262,7 +259,7 @@ def continuous_3() -> Scenario:
                     run=Run(speed=80 * KMH))
 
 
-PRESETS = {"teesta": teesta, "continuous-3": continuous_3}
+PRESETS = {"teesta": teesta, "continuous-3": continuous_3, "teesta-deck": teesta_deck}
 
 
 def preset(name: str) -> Scenario:
