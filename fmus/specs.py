@@ -233,6 +233,9 @@ def bridge_spec(bridge, contact_points: int, *, start: dict | None = None,
     stem (default ``ModalBridge``). ValueError for a bad bridge or count.
     """
     from . import bridge_fmu
+    if getattr(bridge, "girders", None) is not None:
+        raise ValueError("Bridge.girders: the bridge FMUs model line bridges; a deck "
+                         "runs monolithic only (vbi-cosim simulate, study)")
     layout = bridge_layout(bridge, contact_points)
     definition = bridge_fmu.bridge_definition(bridge)
     resources = {interface.BRIDGE_RESOURCE:
