@@ -114,7 +114,7 @@ def test_static_girder_moments_are_the_fe_ones_at_any_mode_count():
     """The quasi-static girder moments of a two-mode deck (mode acceleration) are
     those of the full FE static solve; their sum over the girders is the beam
     moment of the axle loads (statics)."""
-    bridge = replace(teesta_deck_bridge(), modes=2)
+    bridge = replace(teesta_deck_bridge(elements=20), modes=2)
     s = scenario(bridge, [TrafficVehicle(h20_44(), speed=20.0, lane=0)], vbi=False)
     c = crossing_mod.crossing(s)
     run = simulate_moving_loads(c)
@@ -133,7 +133,7 @@ def test_batched_monte_carlo_takes_the_lanes_as_the_monolithic_solver():
     from vbi_cosim.montecarlo import runs
     car = h20_44()
     rd = Road(road_class="B", seed=0, approach=5.0)
-    s = Scenario(bridge=teesta_deck_bridge(modes=6), vehicle=car, road=rd,
+    s = Scenario(bridge=teesta_deck_bridge(elements=20, modes=6), vehicle=car, road=rd,
                  run=Run(speed=20.0, time_step=4e-3, contact="linear", extra_time=0.0),
                  traffic=(TrafficVehicle(car, speed=20.0, lane=0),
                           TrafficVehicle(car, speed=18.0, lane=1, direction=-1)))

@@ -120,7 +120,7 @@ def test_without_strips_a_load_on_a_girder_line_loads_that_girder_only():
 
 
 def test_symmetric_load_excites_no_antisymmetric_mode():
-    modes = deck_modes(teesta_deck_bridge())
+    modes = deck_modes(teesta_deck_bridge(elements=20))
     image, sign = mirror(modes)
     phi = modes.nodal
     symmetric = np.all(np.isclose(phi[image] * sign[:, None], phi, atol=1e-9 * abs(phi).max()),
@@ -136,7 +136,7 @@ def test_symmetric_load_excites_no_antisymmetric_mode():
 
 
 def test_second_mode_of_the_five_girder_deck_is_torsional_and_close_to_the_first():
-    modes = deck_modes(teesta_deck_bridge())
+    modes = deck_modes(teesta_deck_bridge(elements=20))
     mid = modes.mesh.n_x // 2
     w1, w2 = modes.girder_deflections(mid)[:, :2].T
     assert np.allclose(w1, w1[0], rtol=1e-6)            # bending: the section translates
@@ -157,7 +157,7 @@ def test_modes_are_mass_normalised_over_the_whole_model():
 def test_statics_of_a_section_and_of_the_bearings():
     """The girder moments at midspan add up to the beam moment of the load, and the
     bearings carry it, wherever the load stands on the deck (equilibrium)."""
-    deck = teesta_deck_bridge()
+    deck = teesta_deck_bridge(elements=20)
     eff = deck_effects(deck_modes(deck))
     rng = np.random.default_rng(3)
     x = rng.uniform(0, 50, 30)
@@ -172,7 +172,7 @@ def test_statics_of_a_section_and_of_the_bearings():
 
 
 def test_influence_lines_equal_a_direct_static_solve():
-    deck = teesta_deck_bridge()
+    deck = teesta_deck_bridge(elements=20)
     modes = deck_modes(deck)
     eff = deck_effects(modes)
     k, _ = grillage.assemble(deck)
@@ -212,7 +212,7 @@ def test_all_modes_sum_to_the_static_flexibility():
 
 
 def test_lane_shapes_on_a_girder_line_and_their_slopes():
-    modes = deck_modes(teesta_deck_bridge())
+    modes = deck_modes(teesta_deck_bridge(elements=20))
     y2 = girder_lines(modes.bridge)[1]
     x = np.linspace(0.0, 50.0, 7)
     mesh = modes.mesh
@@ -274,3 +274,16 @@ def test_lane_outside_the_outer_girders_is_refused():
     modes = deck_modes(plain_deck())
     with pytest.raises(ValueError, match="lane y = 6"):
         modes.lane_shapes(np.array([3.0]), 6.0)
+
+
+def test_frequencies_converge_at_the_orders_of_their_elements():
+    """Under mesh refinement the bending mode converges like h^4 (Hermite girders),
+    the torsional mode like h^2 (linear torsion elements, strips on the node lines)."""
+    base = teesta_deck_bridge(modes=2)
+    f = np.array([deck_modes(replace(base, elements=n)).frequencies_hz
+                  for n in (10, 20, 40, 80)])
+    d = np.abs(np.diff(f, axis=0))
+    bending = math.log2(d[0, 0] / d[1, 0])
+    torsion = math.log2(d[1, 1] / d[2, 1])
+    assert 3.5 < bending < 4.5
+    assert 1.6 < torsion < 2.3

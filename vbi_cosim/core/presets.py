@@ -218,9 +218,11 @@ TEESTA_DECK_CITATION = (
     "lanes at y = -1.8 and +1.8 m (3.6 m lanes either side of the axis).")
 
 
-def teesta_deck_bridge(elements: int = 20, modes: int = 20) -> Girder:
+def teesta_deck_bridge(elements: int = 40, modes: int = 20) -> Girder:
     """The Teesta Bridge span as a 5-girder grillage with two lanes
-    (``TEESTA_DECK_CITATION`` says what is cited and what is assumed)."""
+    (``TEESTA_DECK_CITATION`` says what is cited and what is assumed). 40 girder
+    elements (1.25 m): the torsional mode, whose frequency converges like h^2 (linear
+    torsion elements), is then within 0.05 % of the fine-mesh limit."""
     # the values of the citation, rounded as it states them
     girders = Girders(count=5, spacing=2.422, flexural_rigidity=6.96e10,
                       mass_per_length=6818.5, torsional_rigidity=7.08e8,
