@@ -147,7 +147,7 @@ def load_effects(bridge: Bridge, basis: ModalBasis) -> LoadEffects:
     if bridge.modes_file is not None:
         return imported_load_effects(bridge, basis)
     if bridge.girders is not None:
-        from .grillage import lane_effects        # the grillage builds on this module
+        from .grillage import lane_effects        # deferred: the grillage imports this module
         return lane_effects(basis)
     mesh = beam.mesh(bridge)
     k, m = beam.assemble_mesh(mesh)

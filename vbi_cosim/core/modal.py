@@ -75,7 +75,7 @@ def modal_basis(bridge: Bridge) -> ModalBasis:
     if bridge.modes_file is not None:
         return imported_basis(bridge)
     if bridge.girders is not None:
-        from .grillage import lane_basis          # the grillage builds on this module's peers
+        from .grillage import lane_basis          # deferred: the grillage imports this module
         return lane_basis(bridge)
     beam_mesh = beam.mesh(bridge)
     k, m = beam.assemble_mesh(beam_mesh)
