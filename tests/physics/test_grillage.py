@@ -259,7 +259,8 @@ def test_bad_section_names_the_field(field, value):
     (dict(elements=21), "Bridge.elements = 21"),
     (dict(lanes=({"y": 5.5},)), r"Bridge.lanes\[0\].y = 5.5"),
     (dict(flexural_rigidity=1e10), "leave flexural_rigidity"),
-    (dict(end_supports="fixed"), "pinned bearings")])
+    (dict(end_supports="fixed"), "pinned bearings"),
+    (dict(condense_rotations=True), "Bridge.condense_rotations = True")])
 def test_bad_deck_bridge_names_the_field(change, message):
     with pytest.raises(ValueError, match=message):
         replace(plain_deck(), **change)

@@ -108,9 +108,9 @@ class Lane:
 
 def normalise_deck(bridge) -> None:
     """``girders`` as ``Girders`` and ``lanes`` as ``Lane``s of a Girder (in place),
-    checked: a deck has pinned bearings, one section, no modes file, no EI or m of
-    its own, an even number of elements on one span; lanes need a deck and lie
-    within its outer girders."""
+    checked: a deck has pinned bearings, one section, no modes file, no condensed
+    rotations, no EI or m of its own, an even number of elements on one span; lanes
+    need a deck and lie within its outer girders."""
     if bridge.girders is not None:
         object.__setattr__(bridge, "girders", Girders.from_mapping(bridge.girders))
         if bridge.modes_file is not None:
@@ -119,6 +119,9 @@ def normalise_deck(bridge) -> None:
         if bridge.segments or tuple(bridge.end_supports) != ("pinned", "pinned"):
             raise ValueError("Bridge.girders: the grillage has pinned bearings and one "
                              "section; segments and fixed end_supports are not available")
+        if bridge.condense_rotations is True:
+            raise ValueError("Bridge.condense_rotations = True: not available for a deck "
+                             "(Bridge.girders); its modes come from the full grillage")
         if bridge.flexural_rigidity is not None or bridge.mass_per_length is not None:
             raise ValueError("Bridge.girders: the section is the girders'; leave "
                              "flexural_rigidity and mass_per_length out")
