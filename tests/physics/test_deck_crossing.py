@@ -207,3 +207,14 @@ def test_solve_refuses_the_cosimulation_of_a_deck():
     s = Scenario(bridge=deck(), vehicle=h20_44(), road=Road(), run=Run(speed=20.0))
     with pytest.raises(ValueError, match="a deck .* runs monolithic only"):
         solve(s, method="cosim")
+
+
+def test_output_points_of_a_deck_are_its_response_points_with_code_values():
+    from vbi_cosim import codes
+    from vbi_cosim.core.grillage import response_points
+    from vbi_cosim.core.load_effects import output_points
+    bridge = deck(lanes=(Lane(1.0),))
+    assert output_points(bridge) == response_points(bridge)
+    values = codes.effect_code_values(bridge, output_points(bridge), axles=2)
+    assert values["girder_3_midspan_1_moment"]["aashto_length_m"] == pytest.approx(L)
+    assert "lane_0_midspan_1_deflection" in values

@@ -60,7 +60,11 @@ class OutputPoint:
 
 def output_points(bridge: Bridge) -> tuple:
     """Each midspan (deflection, moment) and each support (reaction; moment too
-    over an interior support or at a fixed end), left to right."""
+    over an interior support or at a fixed end), left to right; of a deck
+    (``bridge.girders``) the girders' and lane lines' ``grillage.response_points``."""
+    if bridge.girders is not None:
+        from .grillage import response_points     # deferred: the grillage imports this module
+        return response_points(bridge)
     points = [OutputPoint(f"midspan_{i + 1}", x, ("deflection", "moment"))
               for i, x in enumerate(bridge.midspans)]
     sup = bridge.supports
