@@ -68,9 +68,10 @@ def test_an_fmu_packs_exactly_the_physics_core():
     assert packed == {"__init__.py", "presets.py", "beam.py", "modal.py",
                       "modes_file.py", "load_effects.py", "vehicle.py", "road.py",
                       "newmark.py", "crossing.py", "coupled.py", "subsystems.py",
-                      "unilateral.py", "monolithic.py", "results.py",
+                      "unilateral.py", "monolithic.py", "results.py", "grillage.py",
                       "params/__init__.py", "params/checks.py", "params/bridge.py",
-                      "params/vehicles.py", "params/run.py", "params/scenario.py"}
+                      "params/deck.py", "params/vehicles.py", "params/run.py",
+                      "params/scenario.py"}
     assert all(packing.core_dir() in p.parents for p in packing.core_files())
 
 

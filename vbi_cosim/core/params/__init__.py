@@ -11,6 +11,7 @@ down.
 from __future__ import annotations
 
 from .bridge import SUPPORTS, Bridge, Girder, Segment
+from .deck import Girders, Lane
 from .checks import (EI_RANGE, GRAVITY, KMH, LENGTH_RANGE, MASS_RANGE, MAX_DENSE_WORK,
                      MAX_ELEMENTS, MAX_PROFILE_SAMPLES, MAX_SPEED, MAX_STEP_MODES, MAX_STEPS,
                      STIFFNESS_RANGE)
@@ -24,6 +25,6 @@ __all__ = ["CONTACTS", "DIRECTIONS", "EI_RANGE", "GRAVITY", "KMH", "LENGTH_RANGE
            "MAX_ELEMENTS", "MAX_PROFILE_SAMPLES", "MAX_SPEED", "MAX_STEPS",
            "MAX_STEP_MODES", "METHODS", "ROAD_CLASSES", "STATIC_LOADS",
            "STIFFNESS_RANGE", "SUPPORTS", "VEHICLE_MODELS", "Axle", "Body", "Bridge",
-           "Girder", "HalfCar", "PlanarVehicle", "Road", "Run", "Scenario", "Segment",
+           "Girder", "Girders", "HalfCar", "Lane", "PlanarVehicle", "Road", "Run", "Scenario", "Segment",
            "SprungMass", "TrafficVehicle", "Vehicle", "field_names",
            "travel_distance"]

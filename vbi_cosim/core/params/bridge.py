@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from .checks import (EI_RANGE, LENGTH_RANGE, MASS_RANGE, MAX_ELEMENTS, check,
                      non_negative, positive, within)
+from .deck import Girders, Lane, normalise_deck
 
 
 SUPPORTS = ("pinned", "fixed")
@@ -101,6 +102,8 @@ class Bridge:
     segments = ()
     end_supports = ("pinned", "pinned")
     modes_file = None
+    girders = None
+    lanes = ()
 
     def __post_init__(self):
         if self.span is None:
@@ -133,8 +136,8 @@ class Bridge:
                              "expected true or false")
         object.__setattr__(self, "elements", int(self.elements))
         object.__setattr__(self, "modes", int(self.modes))
-        if self.modes_file is not None:
-            return                                      # the file bounds the modes
+        if self.modes_file is not None or self.girders is not None:
+            return                      # the file, or the grillage, bounds the modes
         stretches = len(self.node_breaks) - 1
         if self.elements < stretches:
             raise ValueError(f"Bridge.elements = {self.elements}: the girder has "
@@ -174,6 +177,14 @@ class Bridge:
         return tuple(0.5 * (a + b) for a, b in zip(sup[:-1], sup[1:]))
 
     @property
+    def lane_lines(self) -> tuple:
+        """y [m] of each lane line of a deck (``lanes``; one on the axis if none are
+        given); () for a line bridge."""
+        if self.girders is None:
+            return ()
+        return tuple(float(lane.y) for lane in self.lanes) or (0.0,)
+
+    @property
     def reference_midspan(self) -> float:
         """Where ``midspan_displacement`` is taken [m]: the middle of the longest span
         (the first of equal longest spans); span / 2 for one span."""
@@ -201,6 +212,7 @@ class Bridge:
     def is_simple(self) -> bool:
         """One simply supported span of constant section (the closed-form case)."""
         return (len(self.span_lengths) == 1 and not self.segments and self.modes_file is None
+                and self.girders is None
                 and self.end_supports == ("pinned", "pinned")
                 and not isinstance(self.flexural_rigidity, tuple)
                 and not isinstance(self.mass_per_length, tuple))
@@ -248,6 +260,14 @@ class Girder(Bridge):
     modes_file: str | None = None
     """Optional CSV of imported modes (``vbi_cosim.core.modes_file``); the spans still
     give the support positions."""
+    girders: Girders | None = None
+    """A girder-and-slab deck (``Girders`` or a mapping of its fields): the bridge
+    is the grillage of ``vbi_cosim.core.grillage`` over ``spans`` with ``elements``
+    girder elements, ``modes`` modes and ``damping_ratio``; leave
+    flexural_rigidity and mass_per_length out."""
+    lanes: tuple = ()
+    """Lane lines across a deck (``Lane`` or mappings {y}); vehicle lane k runs on
+    ``lanes[k]``. Empty: one lane on the deck axis y = 0."""
 
     def __post_init__(self):
         self._normalise_spans()
@@ -256,6 +276,7 @@ class Girder(Bridge):
         self._check_sections()
         self._normalise_end_supports()
         self._normalise_segments()
+        normalise_deck(self)
         self._check_discretisation()
 
     def _normalise_spans(self) -> None:
@@ -296,9 +317,9 @@ class Girder(Bridge):
         for name, bounds in (("flexural_rigidity", EI_RANGE), ("mass_per_length", MASS_RANGE)):
             value = getattr(self, name)
             if value is None:
-                if self.modes_file is None:
+                if self.modes_file is None and self.girders is None:
                     raise ValueError(f"Bridge.{name}: missing; required for a beam bridge "
-                                     "(without modes_file)")
+                                     "(without modes_file or girders)")
                 continue
             if isinstance(value, (tuple, list)):
                 object.__setattr__(self, name, per_span(name, value, n_spans, bounds))

@@ -174,6 +174,15 @@ class Scenario:
                              f"dense {dofs}-DOF coupled system cost {work:.3g} > "
                              f"{MAX_DENSE_WORK:.3g}; use fewer modes or a larger "
                              "Run.time_step (moving forces, vbi off, are not limited so)")
+        lines = self.bridge.lane_lines
+        for k, tv in enumerate(vehicles):
+            if lines and tv.lane >= len(lines):
+                name = "vehicle" if not self.traffic else f"traffic[{k}]"
+                raise ValueError(f"Scenario.{name}.lane = {tv.lane}: the deck has "
+                                 f"{len(lines)} lane(s) (Bridge.lanes), numbered from 0")
+        if self.run.method == "cosim" and self.bridge.girders is not None:
+            raise ValueError("Run.method = 'cosim': the bridge FMUs model line bridges; a "
+                             "deck (Bridge.girders) runs monolithic only")
         if self.run.method == "cosim" and any(isinstance(tv.vehicle, SprungMass)
                                               for tv in vehicles):
             raise ValueError("Run.method = 'cosim': the vehicle FMUs model planar vehicles "
