@@ -27,7 +27,7 @@ import os
 import numpy as np
 from pythonfmu import Fmi2Slave
 
-from . import interface, physics, slave_base as base, steppers
+from . import interface, layouts, physics, slave_base as base, steppers
 from .start_values import LAYOUT
 
 _BRIDGE = ("span", "flexural_rigidity", "mass_per_length", "damping_ratio", "elements",
@@ -103,8 +103,8 @@ class ModalBridge(Fmi2Slave):
                 raise ValueError(f"ModalBridge: start value of {name!r}, not a parameter "
                                  "or input of this build")
             self._values[name] = value
-        names = [interface.contact_point_names(self._layout, k) for k in
-                 range(1, interface.bridge_contact_points(self._layout) + 1)]
+        names = [layouts.contact_point_names(self._layout, k) for k in
+                 range(1, layouts.bridge_contact_points(self._layout) + 1)]
         self._position_names = tuple(position for position, _, _ in names)
         self._force_names = tuple(force for _, force, _ in names)
 

@@ -1,16 +1,16 @@
 """The interface of the four VBI FMUs (HalfCarVehicle, PlanarVehicle, ModalBridge,
-RoadProfile): one source of truth for names and wiring.
+RoadProfile): their variables, one source of truth for names, units, causalities
+and value references (registration order).
 
-Every FMU's variables are generated here from its build-time layout:
-:func:`planar_vehicle_variables`, :func:`bridge_variables`, :func:`road_variables`
-(the default builds, the published two-axle FMUs, are the empty layouts; the
-HalfCarVehicle is the PlanarVehicle interface under the names of
-:data:`HALF_CAR_NAMES`). The FMU classes register their variables from them, the
-system plan and the SSP export take their connectors and connections from them,
-and the master imports the names from here. Units are SI; sign convention of
-``docs/physics.md``, section 2: displacements positive up, pitch positive nose-up,
-contact forces positive pushing the deck down, axle positions measured along the
-road from the bridge's left support.
+Every FMU's variables are generated here from its build-time layout
+(``fmus.layouts``): :func:`planar_vehicle_variables`, :func:`bridge_variables`,
+:func:`road_variables` (the default builds, the published two-axle FMUs, are the
+empty layouts; the HalfCarVehicle is the PlanarVehicle interface under the names
+of ``layouts.HALF_CAR_NAMES``). The FMU classes register their variables from
+them, the system plan and the SSP export take their connectors from them. Units
+are SI; sign convention of ``docs/physics.md``, section 2: displacements positive
+up, pitch positive nose-up, contact forces positive pushing the deck down, axle
+positions measured along the road from the bridge's left support.
 
 Dependencies (``depends``) are the *inputs* an output depends on algebraically at
 one communication point (FMI 2.0 ModelStructure/Outputs): the contact forces on
@@ -18,13 +18,18 @@ the deck deflection and road elevation under the same wheel, the bridge deflecti
 under an axle on that axle's position, the road elevation on the axle position;
 every other output is a state or a function of time only and depends on no input.
 
-This module imports nothing but the standard library, so it can be packed into the
-FMUs and read by the master without loading any FMI package.
+This module imports nothing but the standard library and ``fmus.layouts``, so it
+can be packed into the FMUs and read by the master without loading any FMI package.
 """
 from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, replace
+
+from .layouts import (DEFAULT_PLANAR_LAYOUT, HALF_CAR_NAMES, HALF_CAR_WHEELS, axle_port,
+                      bridge_contact_points, checked_planar_layout, contact_point_names,
+                      deck_rate_names, effect_output, planar_dof_names, planar_start_values,
+                      road_point_names)
 
 VEHICLE = "HalfCarVehicle"
 BRIDGE = "ModalBridge"
@@ -87,14 +92,6 @@ _UNILATERAL = ("Tyres that push and never pull: a wheel whose contact force reac
                "switch located within the (sub)step on the interpolated inputs; false: "
                "linear tyres (the paper's; a negative force is reported)")
 
-H20_44 = {"body_mass": 17_000.0, "pitch_inertia": 90_000.0, "front_axle_mass": 600.0,
-          "rear_axle_mass": 1_000.0, "front_suspension_stiffness": 232e3,
-          "rear_suspension_stiffness": 746e3, "front_suspension_damping": 50e3,
-          "rear_suspension_damping": 70e3, "front_tyre_stiffness": 1.57e6,
-          "rear_tyre_stiffness": 3.14e6, "front_axle_distance": 3.8,
-          "rear_axle_distance": 1.5}
-"""The H20-44 half-car (``params.HalfCar`` fields, SI): the start values of the
-vehicle FMUs built without a layout."""
 
 # Start values are the H20-44 half-car and the Teesta bridge (presets.teesta()).
 BRIDGE_PARAMETERS = (
@@ -125,52 +122,9 @@ ROAD_PARAMETERS = (
 )
 """The parameters of every RoadProfile build."""
 
-HALF_CAR_WHEELS = ("front", "rear")
-"""The point names of the published two-axle FMUs (the default builds of
-ModalBridge and RoadProfile, and HalfCarVehicle): point 1 is the front axle,
-point 2 the rear one. Layout builds name their points by number (``p{k}_...``)."""
-
 
 def _point_label(layout: dict, k: int) -> str:
     return f"the {HALF_CAR_WHEELS[k - 1]} axle" if not layout else f"contact point {k}"
-
-
-def contact_point_names(layout: dict, k: int) -> tuple[str, str, str]:
-    """(position input, contact-force input, deflection output) of contact point k
-    (1-based) of the ModalBridge of ``layout``: ``p{k}_position``,
-    ``p{k}_contact_force``, ``p{k}_deflection``; the default build (empty
-    layout): ``front_axle_position``, ``front_contact_force``, ``front_deflection``
-    and the same for ``rear``."""
-    if not layout:
-        wheel = HALF_CAR_WHEELS[k - 1]
-        return f"{wheel}_axle_position", f"{wheel}_contact_force", f"{wheel}_deflection"
-    return f"p{k}_position", f"p{k}_contact_force", f"p{k}_deflection"
-
-
-def deck_rate_names(k: int) -> tuple[str, str]:
-    """(deck rate output, deck slope output) of contact point k (1-based) of a
-    ModalBridge built with ``contact_rates``: ``p{k}_deflection_rate``,
-    ``p{k}_slope``."""
-    return f"p{k}_deflection_rate", f"p{k}_slope"
-
-
-def axle_port(i: int, quantity: str) -> str:
-    """The PlanarVehicle variable of axle i (1-based, front to rear) for a quantity
-    (``position``, ``contact_force``, ``contact``, ``deck_deflection``,
-    ``road_elevation``, ``deck_deflection_rate``, ``deck_slope``,
-    ``road_slope``): ``axle{i}_{quantity}``."""
-    return f"axle{i}_{quantity}"
-
-
-def road_point_names(layout: dict, k: int) -> tuple[str, str, str]:
-    """(position input, elevation output, slope output) of point k (1-based) of the
-    RoadProfile of ``layout``: ``p{k}_position``, ``p{k}_elevation``,
-    ``p{k}_slope``; the default build (empty layout): ``front_axle_position``,
-    ``front_elevation`` and the same for ``rear`` (no slopes)."""
-    if not layout:
-        wheel = HALF_CAR_WHEELS[k - 1]
-        return f"{wheel}_axle_position", f"{wheel}_elevation", f"{wheel}_slope"
-    return f"p{k}_position", f"p{k}_elevation", f"p{k}_slope"
 
 
 BRIDGE_RESOURCE = "bridge.json"
@@ -190,23 +144,6 @@ EFFECT_FMI_UNITS = {"deflection": "m", "moment": "N.m", "reaction": "N"}
 """FMI unit of each load effect (``vbi_cosim.core.load_effects.EFFECT_UNITS``)."""
 _EFFECT_WORDS = {"deflection": "Deflection (up +)", "moment": "Bending moment (sagging +)",
                  "reaction": "Support reaction (up +)"}
-
-
-def effect_output(point: str, effect: str) -> str:
-    """The output of one load effect at a named point: ``{point}_{effect}``."""
-    return f"{point}_{effect}"
-
-
-def bridge_contact_points(layout: dict) -> int:
-    """The number of contact points of the ModalBridge of ``layout`` (2 for the
-    default build); ValueError naming a bad count."""
-    if not layout:
-        return len(HALF_CAR_WHEELS)
-    n = layout.get("contact_points")
-    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-        raise ValueError(f"ModalBridge layout: contact_points = {n!r}: expected an "
-                         "integer >= 1")
-    return n
 
 
 def bridge_variables(layout: dict) -> tuple[Variable, ...]:
@@ -309,113 +246,11 @@ def names(fmu: str, kind: str) -> tuple[str, ...]:
     return tuple(v.name for v in VARIABLES[fmu] if v.kind == kind)
 
 
-def scenario_parameters(scenario) -> dict[str, dict[str, object]]:
-    """Parameter values of each component for a ``vbi_cosim.core.params.Scenario`` with a
-    half-car vehicle: {component: {parameter name: value}}, SI units.
-
-    The vehicle starts at x = -approach, like the monolithic solver; the Newmark
-    constants are the run's; one sub-step per communication step.
-    """
-    vehicle, bridge, road, run = (scenario.vehicle, scenario.bridge, scenario.road,
-                                  scenario.run)
-    newmark = {"beta": run.beta, "gamma": run.gamma, "substeps": 1}
-    out = {
-        "vehicle": {v.name: getattr(vehicle, v.name) for v in VEHICLE_VARIABLES
-                    if v.kind == "parameter" and hasattr(vehicle, v.name)},
-        "bridge": {v.name: getattr(bridge, v.name) for v in BRIDGE_VARIABLES
-                   if v.kind == "parameter" and hasattr(bridge, v.name)},
-        "road": {v.name: getattr(road, v.name) for v in ROAD_VARIABLES
-                 if v.kind == "parameter" and hasattr(road, v.name)},
-    }
-    out["vehicle"].update(speed=run.speed, initial_front_axle_position=-road.approach,
-                          unilateral_contact=run.contact == "unilateral", **newmark)
-    out["bridge"].update(newmark)
-    out["road"]["profile"] = road.profile or ""
-    return out
-
-
 # ------------------------------------------------------ PlanarVehicle (any vehicle)
 PLANAR_VEHICLE = "PlanarVehicle"
 PLANAR_VEHICLE_MODULE = "planar_vehicle_fmu"
 """Model identifier and ``fmus`` module of the vehicle FMU for any planar vehicle."""
 
-DEFAULT_PLANAR_LAYOUT = {"axles_per_body": [2], "contact_rates": False}
-"""The layout of a PlanarVehicle FMU built without one: the half-car (one body on
-two axles, no tyre damping), with the H20-44 start values (``H20_44``)."""
-
-
-def planar_layout(vehicle) -> dict:
-    """The build-time layout of the PlanarVehicle FMU of ``vehicle`` (a
-    ``params.PlanarVehicle``, or a ``HalfCar`` as one): ``axles_per_body`` (one or
-    two bodies: tractor, trailer) and ``contact_rates`` (true if a tyre has a
-    dashpot: the FMU then takes the rates of the deck and road under each wheel)."""
-    v = vehicle.as_planar() if hasattr(vehicle, "as_planar") else vehicle
-    return {"axles_per_body": [len(b.axles) for b in v.bodies],
-            "contact_rates": any(a.tyre_damping > 0 for a in v.axles)}
-
-
-def checked_planar_layout(layout) -> dict:
-    """``layout`` (a dict, empty for the default) with its defaults filled in;
-    ValueError naming the bad entry."""
-    out = dict(DEFAULT_PLANAR_LAYOUT)
-    out.update(layout or {})
-    unknown = sorted(set(out) - set(DEFAULT_PLANAR_LAYOUT))
-    if unknown:
-        raise ValueError(f"PlanarVehicle layout: unknown entries {unknown}")
-    per_body = out["axles_per_body"]
-    if not isinstance(per_body, (list, tuple)) or not 1 <= len(per_body) <= 2 or not all(
-            isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in per_body):
-        raise ValueError(f"PlanarVehicle layout: axles_per_body = {per_body!r}: expected "
-                         "one or two positive integers (tractor, trailer)")
-    if not isinstance(out["contact_rates"], bool):
-        raise ValueError(f"PlanarVehicle layout: contact_rates = {out['contact_rates']!r}: "
-                         "expected true or false")
-    out["axles_per_body"] = list(per_body)
-    return out
-
-
-def planar_dof_names(layout) -> tuple[str, ...]:
-    """The DOF outputs in the order of the state vector (``vehicle.vehicle_model``):
-    y_s, theta (not for one body on one axle), theta_2 (a trailer), y_t1 .. y_tn."""
-    per_body = checked_planar_layout(layout)["axles_per_body"]
-    bodies = ("y_s",) if per_body == [1] else ("y_s", "theta") if len(per_body) == 1 \
-        else ("y_s", "theta", "theta_2")
-    return bodies + tuple(f"y_t{i + 1}" for i in range(sum(per_body)))
-
-
-def _planar_defaults(per_body) -> dict:
-    """Start values: the H20-44 half-car's (``H20_44``) for the default layout; for
-    any other layout placeholders that make a valid vehicle (bodies of the
-    half-car's body, axles of its rear axle 1.3 m apart), meant to be replaced by
-    the vehicle's values that a build for a scenario writes."""
-    half = H20_44
-    if per_body == [2]:
-        axles = [("front", half["front_axle_distance"]), ("rear", -half["rear_axle_distance"])]
-        out = {"body1_mass": half["body_mass"], "body1_pitch_inertia": half["pitch_inertia"]}
-        for i, (side, position) in enumerate(axles, start=1):
-            out.update({f"axle{i}_position_on_body": position,
-                        f"axle{i}_mass": half[f"{side}_axle_mass"],
-                        f"axle{i}_suspension_stiffness": half[f"{side}_suspension_stiffness"],
-                        f"axle{i}_suspension_damping": half[f"{side}_suspension_damping"],
-                        f"axle{i}_tyre_stiffness": half[f"{side}_tyre_stiffness"],
-                        f"axle{i}_tyre_damping": 0.0})
-        return out
-    out, i = {}, 1
-    for b, n in enumerate(per_body, start=1):
-        out.update({f"body{b}_mass": half["body_mass"],
-                    f"body{b}_pitch_inertia": half["pitch_inertia"]})
-        first = (0.0 if n == 1 else 2.0) if b == 1 else -2.0
-        for j in range(n):
-            out.update({f"axle{i}_position_on_body": first - 1.3 * j,
-                        f"axle{i}_mass": half["rear_axle_mass"],
-                        f"axle{i}_suspension_stiffness": half["rear_suspension_stiffness"],
-                        f"axle{i}_suspension_damping": half["rear_suspension_damping"],
-                        f"axle{i}_tyre_stiffness": half["rear_tyre_stiffness"],
-                        f"axle{i}_tyre_damping": 0.0})
-            i += 1
-    if len(per_body) == 2:
-        out.update(pin_tractor=-1.0 - 1.3 * max(per_body[0] - 2, 0), pin_trailer=4.0)
-    return out
 
 
 def planar_vehicle_variables(layout=None) -> tuple[Variable, ...]:
@@ -424,7 +259,7 @@ def planar_vehicle_variables(layout=None) -> tuple[Variable, ...]:
     inputs and outputs, then the DOFs and the body acceleration."""
     layout = checked_planar_layout(layout)
     per_body = layout["axles_per_body"]
-    start = _planar_defaults(per_body)
+    start = planar_start_values(per_body)
     n_axles = sum(per_body)
     out = []
     for b in range(1, len(per_body) + 1):
@@ -494,25 +329,6 @@ def planar_vehicle_variables(layout=None) -> tuple[Variable, ...]:
     return tuple(out)
 
 
-def planar_vehicle_parameters(vehicle) -> dict[str, object]:
-    """The flat structural parameters of the PlanarVehicle FMU for ``vehicle`` (a
-    ``params.PlanarVehicle`` or ``HalfCar``): body{b}_..., axle{i}_..., the pins
-    (SI units). Speed, direction, start and the run's settings are not in it."""
-    v = vehicle.as_planar() if hasattr(vehicle, "as_planar") else vehicle
-    out = {}
-    for b, body in enumerate(v.bodies, start=1):
-        out[f"body{b}_mass"] = float(body.mass)
-        out[f"body{b}_pitch_inertia"] = float(body.pitch_inertia)
-    for i, axle in enumerate(v.axles, start=1):
-        out[f"axle{i}_position_on_body"] = float(axle.position)
-        for field in ("mass", "suspension_stiffness", "suspension_damping",
-                      "tyre_stiffness", "tyre_damping"):
-            out[f"axle{i}_{field}"] = float(getattr(axle, field))
-    if len(v.bodies) == 2:
-        out.update(pin_tractor=float(v.pin_tractor), pin_trailer=float(v.pin_trailer))
-    return out
-
-
 # ------------------------------------- rates under the contact points (tyre dashpots)
 def deck_rate_outputs(layout: dict) -> tuple[Variable, ...]:
     """The outputs a layout-built ModalBridge adds when its layout has
@@ -566,53 +382,6 @@ def road_variables(layout=None) -> tuple[Variable, ...]:
 
 
 # --------------------------------------- the default builds: the published names
-HALF_CAR_NAMES = (
-    # (HalfCarVehicle variable, PlanarVehicle variable of the default layout,
-    #  what else differs), in the HalfCarVehicle's registration order
-    ("body_mass", "body1_mass", {}),
-    ("pitch_inertia", "body1_pitch_inertia", {}),
-    ("front_axle_mass", "axle1_mass", {}),
-    ("rear_axle_mass", "axle2_mass", {}),
-    ("front_suspension_stiffness", "axle1_suspension_stiffness", {}),
-    ("rear_suspension_stiffness", "axle2_suspension_stiffness", {}),
-    ("front_suspension_damping", "axle1_suspension_damping", {}),
-    ("rear_suspension_damping", "axle2_suspension_damping", {}),
-    ("front_tyre_stiffness", "axle1_tyre_stiffness", {}),
-    ("rear_tyre_stiffness", "axle2_tyre_stiffness", {}),
-    ("front_axle_distance", "axle1_position_on_body", {}),
-    ("rear_axle_distance", "axle2_position_on_body",
-     {"negated": True, "description": "The rear axle behind (+) the body's centre of "
-                                      "mass: minus its position on the body"}),
-    ("speed", "speed", {}),
-    ("initial_front_axle_position", "initial_front_axle_position", {}),
-    ("beta", "beta", {}),
-    ("gamma", "gamma", {}),
-    ("substeps", "substeps", {}),
-    ("front_deck_deflection", "axle1_deck_deflection", {}),
-    ("rear_deck_deflection", "axle2_deck_deflection", {}),
-    ("front_road_elevation", "axle1_road_elevation", {}),
-    ("rear_road_elevation", "axle2_road_elevation", {}),
-    ("front_axle_position", "axle1_position", {}),
-    ("rear_axle_position", "axle2_position", {}),
-    ("front_contact_force", "axle1_contact_force", {}),
-    ("rear_contact_force", "axle2_contact_force", {}),
-    ("y_s", "y_s", {}),
-    ("theta", "theta", {}),
-    ("y_t1", "y_t1", {}),
-    ("y_t2", "y_t2", {}),
-    ("body_acceleration", "body_acceleration", {}),
-    ("unilateral_contact", "unilateral_contact", {"start": False}),
-)
-"""The one table where an FMU name differs from the general vocabulary: the
-HalfCarVehicle FMU (other tools use its names) is the PlanarVehicle interface of
-one body on two axles (``DEFAULT_PLANAR_LAYOUT``) under the names of
-``params.HalfCar``. Its parameters are the half-car's fields, so
-``rear_axle_distance`` is a2 > 0 behind the centre of mass (the PlanarVehicle's
-``axle2_position_on_body`` = -a2); its tyres are linear by default; it has no
-tyre dashpots, no travel direction and no contact flags (the PlanarVehicle
-variables not listed). The order keeps the FMU's value references."""
-
-
 def _front_rear(text: str) -> str:
     for k, wheel in enumerate(HALF_CAR_WHEELS, start=1):
         text = text.replace(f"axle {k}", f"the {wheel} axle").replace(
@@ -639,14 +408,6 @@ def half_car_variables() -> tuple[Variable, ...]:
     return tuple(out)
 
 
-def half_car_port(k: int, quantity: str) -> str:
-    """The HalfCarVehicle variable of axle k (1 front, 2 rear) for a PlanarVehicle
-    quantity (``position``, ``contact_force``, ``deck_deflection``,
-    ``road_elevation``): e.g. ``front_axle_position``."""
-    return {generic: published for published, generic, _ in HALF_CAR_NAMES}[
-        f"axle{k}_{quantity}"]
-
-
 VEHICLE_VARIABLES = half_car_variables()
 """The HalfCarVehicle FMU's variables (published names)."""
 BRIDGE_VARIABLES = bridge_variables({})
@@ -656,24 +417,3 @@ ROAD_VARIABLES = road_variables({})
 VARIABLES = {VEHICLE: VEHICLE_VARIABLES, BRIDGE: BRIDGE_VARIABLES, ROAD: ROAD_VARIABLES}
 
 
-def _half_car_connections() -> tuple[tuple, tuple]:
-    points = range(1, len(HALF_CAR_WHEELS) + 1)
-    bridge = [contact_point_names({}, k) for k in points]
-    road = [road_point_names({}, k) for k in points]
-    vbi = [("vehicle", half_car_port(k, "position"), "bridge", bridge[k - 1][0])
-           for k in points]
-    vbi += [("vehicle", half_car_port(k, "contact_force"), "bridge", bridge[k - 1][1])
-            for k in points]
-    vbi += [("bridge", bridge[k - 1][2], "vehicle", half_car_port(k, "deck_deflection"))
-            for k in points]
-    roads = [("vehicle", half_car_port(k, "position"), "road", road[k - 1][0])
-             for k in points]
-    roads += [("road", road[k - 1][1], "vehicle", half_car_port(k, "road_elevation"))
-              for k in points]
-    return tuple(vbi), tuple(roads)
-
-
-VBI_CONNECTIONS, ROAD_CONNECTIONS = _half_car_connections()
-"""(source component, output, target component, input) of the three default FMUs
-wired as a system (components ``COMPONENTS``): the vehicle-bridge loop, and the
-road's (left out when a host feeds the roughness itself)."""

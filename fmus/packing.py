@@ -25,7 +25,7 @@ from pathlib import Path
 from . import interface
 
 HERE = Path(__file__).resolve().parent
-RUNTIME = ("interface.py", "pythonfmu_binary.py", "slave_base.py", "steppers.py",
+RUNTIME = ("interface.py", "layouts.py", "pythonfmu_binary.py", "slave_base.py", "steppers.py",
            "physics.py", "start_values.py")
 """The modules of ``fmus`` packed into every FMU (besides its class module)."""
 

@@ -2,7 +2,7 @@
 of axles, or a tractor-semitrailer; the half-car is one body on two axles).
 
 The structure (bodies, axles per body, whether the tyres have dashpots) is fixed
-when the FMU is built (its LAYOUT, ``interface.planar_layout``); the numbers are
+when the FMU is built (its LAYOUT, ``layouts.planar_layout``); the numbers are
 parameters. Inputs set before ``fmi2DoStep(t, h)`` are taken as their values at
 t + h (with ``substeps`` > 1 they are interpolated linearly from the values at t).
 DOFs are measured from static equilibrium on a rigid smooth road; the contact
@@ -22,7 +22,7 @@ slaves), :func:`with_layout` gives the class of a layout.
 import numpy as np
 from pythonfmu import Fmi2Slave
 
-from . import interface, physics, slave_base as base, steppers
+from . import interface, layouts, physics, slave_base as base, steppers
 from .start_values import LAYOUT
 
 
@@ -36,7 +36,7 @@ class PlanarVehicle(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._layout = interface.checked_planar_layout(
+        self._layout = layouts.checked_planar_layout(
             type(self).layout if type(self).layout is not None else LAYOUT)
         self._n_axles = sum(self._layout["axles_per_body"])
         axles = [f"axle{i}" for i in range(1, self._n_axles + 1)]
@@ -148,5 +148,5 @@ def with_layout(layout: dict) -> type:
     """The PlanarVehicle class of ``layout`` for a host that runs the class itself
     (no build, so no packed LAYOUT): a subclass whose ``layout`` is set."""
     return type(PlanarVehicle.__name__, (PlanarVehicle,),
-                {"layout": interface.checked_planar_layout(layout),
+                {"layout": layouts.checked_planar_layout(layout),
                  "__module__": PlanarVehicle.__module__})

@@ -90,8 +90,8 @@ def _check_vehicles(scenario) -> None:
 def vehicle_spec(vehicle, start: dict | None = None):
     """The ``FmuSpec`` of the PlanarVehicle FMU for ``vehicle`` (its layout;
     ``start`` values built in)."""
-    from vbi_cosim.fmus import interface, specs
-    layout = interface.planar_layout(vehicle)
+    from vbi_cosim.fmus import interface, layouts, specs
+    layout = layouts.planar_layout(vehicle)
     name = "PlanarVehicle_" + "_".join(map(str, layout["axles_per_body"])) \
         + ("_rates" if layout["contact_rates"] else "")
     return specs.FmuSpec(interface.PLANAR_VEHICLE, module=interface.PLANAR_VEHICLE_MODULE,
@@ -120,8 +120,8 @@ def road_spec(points: int, slopes: bool, start: dict | None = None):
 
 def vehicle_parameters(tv, run) -> dict:
     """The PlanarVehicle parameters of a resolved ``TrafficVehicle`` in a run."""
-    from vbi_cosim.fmus import interface
-    return {**interface.planar_vehicle_parameters(tv.vehicle), "speed": float(tv.speed),
+    from vbi_cosim.fmus import parameters
+    return {**parameters.planar_vehicle_parameters(tv.vehicle), "speed": float(tv.speed),
             "direction": int(tv.direction), "initial_front_axle_position": float(tv.start),
             "beta": run.beta, "gamma": run.gamma, "substeps": 1,
             "unilateral_contact": run.contact == "unilateral"}
@@ -142,7 +142,7 @@ def plan(scenario, roughness_from: str = "master") -> VbiPlan:
     """The :class:`VbiPlan` of a scenario with any vehicles (module docstring).
     Raises ValueError for a vehicle the FMUs do not model."""
     from vbi_cosim.core.crossing import lane_profiles, traffic_model
-    from vbi_cosim.fmus import interface
+    from vbi_cosim.fmus import interface, layouts
     from vbi_cosim.fmus.bridge_fmu import ModalBridge
     from vbi_cosim.fmus.planar_vehicle_fmu import with_layout
     from vbi_cosim.fmus.road_fmu import RoadProfile
@@ -187,11 +187,11 @@ def plan(scenario, roughness_from: str = "master") -> VbiPlan:
         parts.append(Part(road_names[lane], rspec,
                           functools.partial(RoadProfile, layout=rspec.layout),
                           road_parameters(scenario.road, lane), variables, function))
-    layouts = {part.name: part.spec.layout for part in parts}
+    part_layouts = {part.name: part.spec.layout for part in parts}
     for w in wheels:
-        axle = functools.partial(interface.axle_port, w.axle)
-        position, force, deflection = interface.contact_point_names(bspec.layout, w.point)
-        at, elevation, slope = interface.road_point_names(layouts[w.road], w.road_point)
+        axle = functools.partial(layouts.axle_port, w.axle)
+        position, force, deflection = layouts.contact_point_names(bspec.layout, w.point)
+        at, elevation, slope = layouts.road_point_names(part_layouts[w.road], w.road_point)
         connections += [
             (w.vehicle, axle("position"), "bridge", position),
             (w.vehicle, axle("contact_force"), "bridge", force),
@@ -199,12 +199,12 @@ def plan(scenario, roughness_from: str = "master") -> VbiPlan:
             (w.vehicle, axle("position"), w.road, at),
             (w.road, elevation, w.vehicle, axle("road_elevation"))]
         if rates[w.vehicle]:
-            rate, deck_slope = interface.deck_rate_names(w.point)
+            rate, deck_slope = layouts.deck_rate_names(w.point)
             connections += [
                 ("bridge", rate, w.vehicle, axle("deck_deflection_rate")),
                 ("bridge", deck_slope, w.vehicle, axle("deck_slope")),
                 (w.road, slope, w.vehicle, axle("road_slope"))]
-    results, units = _result_map(wheels, model, dof_slices, parts, layouts)
+    results, units = _result_map(wheels, model, dof_slices, parts, part_layouts)
     return VbiPlan(tuple(parts), tuple(connections), results, units, tuple(wheels))
 
 
@@ -227,32 +227,32 @@ MIDSPAN = ("midspan_displacement", "midspan_deflection")
 """(Result name, ModalBridge output) of the deflection at the reference midspan."""
 
 
-def _wheel_port(w: Wheel, key: str, layouts: dict) -> str:
-    from vbi_cosim.fmus import interface
+def _wheel_port(w: Wheel, key: str, part_layouts: dict) -> str:
+    from vbi_cosim.fmus import layouts
     component, quantity = WHEEL_RESULTS[key]
     if component == "vehicle":
-        return f"{w.vehicle}.{interface.axle_port(w.axle, quantity)}"
+        return f"{w.vehicle}.{layouts.axle_port(w.axle, quantity)}"
     if component == "bridge":
-        names = interface.contact_point_names(layouts["bridge"], w.point)
+        names = layouts.contact_point_names(part_layouts["bridge"], w.point)
         return "bridge." + dict(zip(("position", "contact_force", "deflection"), names))[quantity]
-    names = interface.road_point_names(layouts[w.road], w.road_point)
+    names = layouts.road_point_names(part_layouts[w.road], w.road_point)
     return f"{w.road}." + dict(zip(("position", "elevation", "slope"), names))[quantity]
 
 
-def _result_map(wheels, model, dof_slices, parts, layouts):
+def _result_map(wheels, model, dof_slices, parts, part_layouts):
     """{Result name: "component.variable"} and {Result name: unit} (``WHEEL_RESULTS``)."""
-    from vbi_cosim.fmus import interface
+    from vbi_cosim.fmus import layouts
     results, units = {MIDSPAN[0]: f"bridge.{MIDSPAN[1]}"}, {MIDSPAN[0]: "m"}
     wheel_units = {"position": "m", "road": "m", "displacement": "m", "force": "N",
                    "contact": ""}
     for w in wheels:
         for key in WHEEL_RESULTS:
-            results[f"{w.name}_{key}"] = _wheel_port(w, key, layouts)
+            results[f"{w.name}_{key}"] = _wheel_port(w, key, part_layouts)
             units[f"{w.name}_{key}"] = wheel_units[key]
     vehicle_parts = [p for p in parts if p.name.startswith("vehicle")]
     for part, dofs in zip(vehicle_parts, dof_slices):
         names = model.dof_names[dofs]
-        own = interface.planar_dof_names(part.spec.layout)
+        own = layouts.planar_dof_names(part.spec.layout)
         for combined, local, unit in zip(names, own, model.dof_units[dofs]):
             results[combined] = f"{part.name}.{local}"
             units[combined] = unit
@@ -260,8 +260,8 @@ def _result_map(wheels, model, dof_slices, parts, layouts):
     units["body_acceleration"] = "m/s2"
     bridge = next(p for p in parts if p.name == "bridge")
     points = {name for w in wheels for name in (
-        interface.contact_point_names(bridge.spec.layout, w.point)[2],
-        *interface.deck_rate_names(w.point))}
+        layouts.contact_point_names(bridge.spec.layout, w.point)[2],
+        *layouts.deck_rate_names(w.point))}
     for v in bridge.variables:                   # the load effects at named points
         if v.kind == "output" and v.name not in points and v.name != MIDSPAN[1]:
             results[v.name] = f"bridge.{v.name}"

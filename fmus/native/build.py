@@ -38,7 +38,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .. import interface
+from .. import interface, layouts
 
 SOURCES = Path(__file__).resolve().parent / "sources"
 SOURCE_FILES = ("vbi_model.h", "vbi_model.c", "fmi2Functions.c", "fmi3Functions.c")
@@ -140,7 +140,7 @@ def _vehicle_arrays(model) -> dict:
 
 def half_car_vehicle(car, start: dict, name: str | None = None) -> NativeModel:
     """The native HalfCarVehicle of a ``params.HalfCar`` (``interface.VEHICLE_VARIABLES``);
-    ``start``: the FMU's parameter values (``interface.scenario_parameters``)."""
+    ``start``: the FMU's parameter values (``parameters.scenario_parameters``)."""
     from vbi_cosim.core import vehicle as vehicle_module
     variables = interface.VEHICLE_VARIABLES
     model = vehicle_module.vehicle_model(car)
@@ -157,10 +157,10 @@ def planar_vehicle(vehicle, start: dict, name: str) -> NativeModel:
     (``interface.planar_vehicle_variables`` of its layout); ``start``: the FMU's
     parameter values (``system_plan.vehicle_parameters``)."""
     from vbi_cosim.core import vehicle as vehicle_module
-    layout = interface.planar_layout(vehicle)
+    layout = layouts.planar_layout(vehicle)
     variables = interface.planar_vehicle_variables(layout)
     model = vehicle_module.vehicle_model(vehicle)
-    dofs = list(interface.planar_dof_names(layout))
+    dofs = list(layouts.planar_dof_names(layout))
     return NativeModel(interface.PLANAR_VEHICLE, name, VEHICLE, variables,
                        _starts(variables, start), _planar_roles(variables, dofs),
                        _vehicle_arrays(model),
@@ -203,7 +203,7 @@ def modal_bridge(bridge, start: dict, layout: dict | None = None,
         if corrected:
             arrays.update(adjoint=effects.adjoint, own_element=effects.own_element,
                           own_dof=effects.own_dof, own_sign=effects.own_sign)
-        effect_index = {interface.effect_output(p, e): j for j, (p, e) in enumerate(built)}
+        effect_index = {layouts.effect_output(p, e): j for j, (p, e) in enumerate(built)}
         points = layout["contact_points"]
     else:
         effect_index, points = {}, 2

@@ -109,11 +109,11 @@ def default_models(scenario) -> dict:
     on a simple span (ValueError otherwise)."""
     from vbi_cosim.core import road as road_module
     from vbi_cosim.core.params import HalfCar
-    from vbi_cosim.fmus import interface
+    from vbi_cosim.fmus import parameters
     if len(scenario.vehicles) != 1 or not isinstance(scenario.vehicle, HalfCar) \
             or not scenario.bridge.is_simple:
         raise ValueError("the default FMUs are a lone half-car on a simple span")
-    params = interface.scenario_parameters(scenario)
+    params = parameters.scenario_parameters(scenario)
     road = dict(params["road"])
     if road.get("profile"):
         road["profile"] = str(Path(road["profile"]).resolve())

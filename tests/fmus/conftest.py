@@ -46,7 +46,7 @@ def built_planar():
     """The PlanarVehicle FMU of the eu-5-axle truck (layout 2 + 3 axles, contact
     rates), its parameters as start values, from the per-user build cache."""
     from vbi_cosim.core import presets
-    from vbi_cosim.fmus import build, interface, system_plan
+    from vbi_cosim.fmus import build, parameters, system_plan
     vehicle = presets.vehicle_preset("eu-5-axle")
-    spec = system_plan.vehicle_spec(vehicle, start=interface.planar_vehicle_parameters(vehicle))
+    spec = system_plan.vehicle_spec(vehicle, start=parameters.planar_vehicle_parameters(vehicle))
     return vehicle, build.ensure_fmu(spec)

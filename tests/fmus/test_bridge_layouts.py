@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 
 from vbi_cosim.core import load_effects, modal, modes_file, presets
 from vbi_cosim.core.crossing import crossing
-from vbi_cosim.fmus import build, interface, specs
+from vbi_cosim.fmus import build, interface, layouts, specs
 from vbi_cosim.core.monolithic import simulate_moving_loads
 from vbi_cosim.core.params import Girder, Run
 
@@ -60,7 +60,7 @@ def _drive(path, cross, outputs):
 
 
 def _effect_names(effects):
-    return [interface.effect_output(p, e) for p, e in effects.keys]
+    return [layouts.effect_output(p, e) for p, e in effects.keys]
 
 
 def _check_against_monolithic(path, bridge, corrected):
@@ -304,8 +304,8 @@ def test_five_contact_points_in_process_are_the_monolithic_solver(tmp_path):
                     layout=spec.layout, start=spec.start)
     assert s._values["elements"] == 50                     # the bridge's, not Teesta's 40
     vr = {v.name: v.value_reference for v in s.vars.values()}
-    ins = [vr[n] for k in range(1, 6) for n in interface.contact_point_names(spec.layout, k)[:2]]
-    outs = [vr[interface.contact_point_names(spec.layout, k)[2]] for k in range(1, 6)] \
+    ins = [vr[n] for k in range(1, 6) for n in layouts.contact_point_names(spec.layout, k)[:2]]
+    outs = [vr[layouts.contact_point_names(spec.layout, k)[2]] for k in range(1, 6)] \
         + [vr["support_2_moment"]]
     s.setup_experiment(0.0)
     s.enter_initialization_mode()

@@ -5,7 +5,7 @@ import xml.etree.ElementTree as ET
 import pytest
 from fmpy.validation import validate_fmu
 
-from vbi_cosim.fmus import interface
+from vbi_cosim.fmus import interface, parameters
 
 
 CONTINUOUS = "ModalBridge(continuous-3)"
@@ -107,7 +107,7 @@ def test_road_dependencies(built):
 
 def test_start_values_are_the_teesta_preset():
     from vbi_cosim.core.presets import teesta
-    expected = interface.scenario_parameters(teesta())
+    expected = parameters.scenario_parameters(teesta())
     for comp, model in interface.COMPONENTS.items():
         for pname, value in expected[comp].items():
             # the HalfCarVehicle starts with linear tyres, for its existing users;

@@ -48,12 +48,12 @@ def _bump(x, at, length, height):
 @pytest.mark.parametrize("unilateral,substeps", [(False, 1), (True, 1), (True, 3)])
 def test_half_car_vehicle_steps_as_its_twin(tmp_path, version, unilateral, substeps):
     from vbi_cosim.core import presets
-    from vbi_cosim.fmus import interface
+    from vbi_cosim.fmus import interface, parameters
     from vbi_cosim.fmus.native import build
     from vbi_cosim.fmus.vehicle_fmu import HalfCarVehicle
     car = presets.h20_44()
     s = presets.teesta()
-    params = interface.scenario_parameters(dataclasses.replace(
+    params = parameters.scenario_parameters(dataclasses.replace(
         s, vehicle=car, run=dataclasses.replace(s.run, speed=20.0)))["vehicle"]
     params.update(unilateral_contact=unilateral, substeps=substeps)
     path = build.write_fmu(build.half_car_vehicle(car, params), tmp_path, version)
@@ -79,13 +79,13 @@ def test_half_car_vehicle_steps_as_its_twin(tmp_path, version, unilateral, subst
 def test_five_axle_planar_vehicle_with_tyre_dashpots_steps_as_its_twin(tmp_path):
     from vbi_cosim.core import presets
     from vbi_cosim.core.params import Run, TrafficVehicle
-    from vbi_cosim.fmus import interface, system_plan
+    from vbi_cosim.fmus import interface, layouts, system_plan
     from vbi_cosim.fmus.native import build
     from vbi_cosim.fmus.planar_vehicle_fmu import with_layout
     truck = presets.vehicle_preset("eu-5-axle")
     params = system_plan.vehicle_parameters(TrafficVehicle(truck, speed=15.0, start=-10.0),
                                             Run(speed=15.0, contact="unilateral"))
-    layout = interface.planar_layout(truck)
+    layout = layouts.planar_layout(truck)
     assert layout["contact_rates"]
     native_model = build.planar_vehicle(truck, params, "truck")
     path = build.write_fmu(native_model, tmp_path, "2")
@@ -148,13 +148,13 @@ def test_continuous_girder_bridge_steps_as_its_twin(tmp_path, version):
 def test_default_bridge_and_road_step_as_their_twins(tmp_path, version):
     from vbi_cosim.core import presets
     from vbi_cosim.core.road import road_profile
-    from vbi_cosim.fmus import interface
+    from vbi_cosim.fmus import interface, parameters
     from vbi_cosim.fmus.bridge_fmu import ModalBridge
     from vbi_cosim.fmus.native import build
     from vbi_cosim.fmus.road_fmu import RoadProfile
     s = presets.teesta()
     s = dataclasses.replace(s, road=dataclasses.replace(s.road, road_class="B", seed=11))
-    params = interface.scenario_parameters(s)
+    params = parameters.scenario_parameters(s)
     bpath = build.write_fmu(build.modal_bridge(s.bridge, params["bridge"]), tmp_path, version)
     rpath = build.write_fmu(build.road_profile_model(road_profile(s.road), params["road"]),
                             tmp_path, version)
@@ -245,12 +245,12 @@ def test_a_damping_ratio_set_by_the_host_takes_effect_as_in_the_twin(tmp_path, v
     baked: a host's value acts as in the twin; a value out of [0, 1) fails
     initialisation naming it."""
     from vbi_cosim.core import presets
-    from vbi_cosim.fmus import interface
+    from vbi_cosim.fmus import interface, parameters
     from vbi_cosim.fmus.bridge_fmu import ModalBridge
     from vbi_cosim.fmus.native import build
     from vbi_cosim.master.errors import CosimError
     s = presets.teesta()
-    params = interface.scenario_parameters(s)["bridge"]
+    params = parameters.scenario_parameters(s)["bridge"]
     path = build.write_fmu(build.modal_bridge(s.bridge, params), tmp_path, version)
     signals = {"front_axle_position": lambda t: 5.0 + 25.0 * t,
                "rear_axle_position": lambda t: 0.7 + 25.0 * t,
