@@ -131,7 +131,16 @@ def stop_time_on_grid(duration: float, step: float) -> float:
     return steps * step
 
 
-def _write_archive(out: Path, tree: Element, fmus: dict) -> Path:
+def system_outputs_of(vbi) -> list:
+    """The system output connectors [(component, output, connector)] of a plan
+    (``system_plan.plan``): the midspan deflection and every wheel's contact force
+    under the monolithic result's wheel names (``write_ssp``'s ``system_outputs``)."""
+    return [("bridge", "midspan_deflection", "midspan_deflection")] + [
+        (w.vehicle, f"axle{w.axle}_contact_force", f"{w.name}_contact_force")
+        for w in vbi.wheels]
+
+
+def write_archive(out: Path, tree: Element, fmus: dict) -> Path:
     """The SSP at ``out``: the SSD of ``tree`` and ``fmus`` ({file name: bytes}) in
     resources/, written beside ``out`` and renamed (no partial archive left)."""
     xml = parseString(tostring(tree, "utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
@@ -187,10 +196,8 @@ def write_ssp(out: str | os.PathLike, scenario, *, with_road: bool = True,
     components = [(p.name, f"resources/{specs[p.name].file_name}", p.variables,
                    p.parameters) for p in parts]
     wiring = [c for c in vbi.connections if c[0] in names and c[2] in names]
-    exposed = [("bridge", "midspan_deflection", "midspan_deflection")] + [
-        (w.vehicle, f"axle{w.axle}_contact_force", f"{w.name}_contact_force")
-        for w in vbi.wheels] if system_outputs else []
+    exposed = system_outputs_of(vbi) if system_outputs else []
     stop = stop_time_on_grid(system_plan.crossing_time(scenario), scenario.run.time_step)
     tree = structure(components, wiring, exposed, stop, scenario.run.time_step)
-    return _write_archive(out, tree, {specs[name].file_name: data
-                                      for name, data in packed.items()})
+    return write_archive(out, tree, {specs[name].file_name: data
+                                     for name, data in packed.items()})

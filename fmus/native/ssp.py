@@ -11,21 +11,9 @@ from __future__ import annotations
 
 import os
 import tempfile
-import zipfile
 from pathlib import Path
-from xml.dom.minidom import parseString
-from xml.etree.ElementTree import tostring
 
 from . import system as native_system
-
-
-def system_outputs_of(vbi) -> list:
-    """The system output connectors [(component, output, connector)] of a plan:
-    the midspan deflection and every wheel's contact force (the monolithic
-    result's wheel names), as ``export-ssp --system-outputs`` declares them."""
-    return [("bridge", "midspan_deflection", "midspan_deflection")] + [
-        (w.vehicle, f"axle{w.axle}_contact_force", f"{w.name}_contact_force")
-        for w in vbi.wheels]
 
 
 def write_native_ssp(out: str | os.PathLike, scenario, *, fmi_version: str = "2",
@@ -34,7 +22,8 @@ def write_native_ssp(out: str | os.PathLike, scenario, *, fmi_version: str = "2"
     ``out`` (written beside it and renamed: no partial archive) and return its
     path. ``system_outputs``: as ``ssp_export.write_ssp``'s."""
     from vbi_cosim.fmus import system_plan
-    from vbi_cosim.fmus.ssp_export import structure, stop_time_on_grid
+    from vbi_cosim.fmus.ssp_export import (stop_time_on_grid, structure, system_outputs_of,
+                                           write_archive)
     out = Path(out)
     vbi = system_plan.plan(scenario, roughness_from="fmu")
     parts = {p.name: p for p in native_system.scenario_models(scenario, with_road)}
@@ -50,20 +39,5 @@ def write_native_ssp(out: str | os.PathLike, scenario, *, fmi_version: str = "2"
     step = scenario.run.time_step
     stop = stop_time_on_grid(system_plan.crossing_time(scenario), step)
     tree = structure(components, wiring, exposed, stop, step)
-    return _write_archive(out, tree, packed)
+    return write_archive(out, tree, packed)
 
-
-def _write_archive(out: Path, tree, fmus: dict) -> Path:
-    from vbi_cosim.fmus.build import add_entry
-    xml = parseString(tostring(tree, "utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    partial = out.with_name(f".{out.name}.partial")
-    try:
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-            add_entry(zf, "SystemStructure.ssd", xml)
-            for name, data in fmus.items():
-                add_entry(zf, f"resources/{name}", data)
-        os.replace(partial, out)
-    finally:
-        partial.unlink(missing_ok=True)
-    return out
