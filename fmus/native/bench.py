@@ -142,6 +142,61 @@ def step_costs(scenario=None, steps: int = 2000, repeats: int = 3, fmu_dir=None)
     return out
 
 
+def host_costs(steps: int = 2000) -> dict:
+    """{host: CPU us per co-simulation step} of the default scenario's native SSP
+    (``export-ssp --native``: Teesta, half-car, class A-B, h = 1 ms), ``steps``
+    Jacobi steps from t = 0 in each host in this process: our master
+    (``master.Execution``), fmpy.ssp and libcosim (libcosimpy; left out where it
+    is not installed). Each figure includes instantiation and initialisation, so
+    it is an upper bound of the stepping cost."""
+    from vbi_cosim.core import presets
+    from vbi_cosim.master.archive import safe_extract
+
+    from .ssp import write_native_ssp
+    s = presets.teesta()
+    scenario = dataclasses.replace(s, road=dataclasses.replace(s.road, road_class="A-B"))
+    h = scenario.run.time_step
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="vbi-bench-hosts-") as tmp:
+        ssp = write_native_ssp(Path(tmp) / "native.ssp", scenario)
+        out["our master"] = _host_cpu(lambda: _run_ours(ssp, h, steps, Path(tmp) / "ours"), steps)
+        out["fmpy.ssp"] = _host_cpu(lambda: _run_fmpy_ssp(ssp, h, steps), steps)
+        try:
+            import libcosimpy  # noqa: F401
+        except ImportError:
+            return out
+        folder = safe_extract(ssp, Path(tmp) / "libcosim")
+        out["libcosim"] = _host_cpu(lambda: _run_libcosim(folder, h, steps), steps)
+    return out
+
+
+def _host_cpu(run, steps: int) -> float:
+    start = time.process_time()
+    run()
+    return (time.process_time() - start) / steps * 1e6
+
+
+def _run_ours(ssp, h: float, steps: int, work: Path) -> None:
+    from vbi_cosim.master.execution import Execution
+    from vbi_cosim.master.ssp import load_ssp
+    Execution(load_ssp(ssp, work), step=h, stop_time=steps * h).run()
+
+
+def _run_fmpy_ssp(ssp, h: float, steps: int) -> None:
+    from fmpy.ssp.simulation import simulate_ssp
+    # its loop is `while time < stop_time` in floats: stop half a step early
+    simulate_ssp(str(ssp), stop_time=(steps - 0.5) * h, step_size=h)
+
+
+def _run_libcosim(folder: Path, h: float, steps: int) -> None:
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_ssp_file(str(folder), int(round(h * 1e9)))
+    execution.step(steps)
+    execution.stop()
+
+
 def main() -> int:
     """Print the step costs of the native FMUs of the default scenario beside their
     pythonfmu twins, and whether each native step is at least 20x cheaper than
@@ -156,6 +211,10 @@ def main() -> int:
     for model, c in costs.items():
         print(f"{model}: native step {c['ratio']:.0f} x cheaper than its twin's own cost   "
               + target(">= 20 x", c["ratio"] >= 20.0))
+    print("co-simulation of the native SSP (3 FMUs, Jacobi, h = 1 ms, 2000 steps with "
+          "instantiation), CPU us per step:")
+    for host, us in host_costs().items():
+        print(f"  {host:12s} {us:8.1f}")
     return 0
 
 
