@@ -23,7 +23,7 @@ import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import build
+from . import build, models
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ class NativePart:
     """One component: its instance name, native model and parameter values."""
 
     name: str
-    native: build.NativeModel
+    native: models.NativeModel
     parameters: dict
 
 
@@ -56,15 +56,15 @@ def scenario_models(scenario, with_road: bool = True) -> tuple:
     for part in vbi.parts:
         model = part.spec.model
         if model == interface.PLANAR_VEHICLE:
-            native = build.planar_vehicle(next(vehicles), part.parameters, file_stem(part))
+            native = models.planar_vehicle(next(vehicles), part.parameters, file_stem(part))
         elif model == interface.BRIDGE:
-            native = build.modal_bridge(scenario.bridge, part.parameters, part.spec.layout,
+            native = models.modal_bridge(scenario.bridge, part.parameters, part.spec.layout,
                                         file_stem(part))
         elif model == interface.ROAD:
             profile = profiles[next(lanes)]
             if not with_road:
                 continue
-            native = build.road_profile_model(profile, part.parameters, part.spec.layout,
+            native = models.road_profile_model(profile, part.parameters, part.spec.layout,
                                               file_stem(part))
         else:
             raise ValueError(f"component {part.name}: no native model of {model}")
@@ -94,7 +94,7 @@ def ensure_fmus(scenario, fmi_version: str = "2", with_road: bool = True,
             continue
         entries = build.fmu_entries(p.native, str(fmi_version))
         digest = hashlib.sha256(entries["modelDescription.xml"]
-                                + entries[f"resources/{build.DATA_FILE}"]).hexdigest()
+                                + entries[f"resources/{models.DATA_FILE}"]).hexdigest()
         folder = cache_root() / "native" / f"fmi{fmi_version}-{digest[:16]}"
         path = folder / f"{p.native.name}.fmu"
         out[p.name] = path if path.is_file() else build.write_fmu(p.native, folder,
@@ -117,9 +117,9 @@ def default_models(scenario) -> dict:
     road = dict(params["road"])
     if road.get("profile"):
         road["profile"] = str(Path(road["profile"]).resolve())
-    return {"vehicle": build.half_car_vehicle(scenario.vehicle, params["vehicle"]),
-            "bridge": build.modal_bridge(scenario.bridge, params["bridge"]),
-            "road": build.road_profile_model(road_module.road_profile(scenario.road), road)}
+    return {"vehicle": models.half_car_vehicle(scenario.vehicle, params["vehicle"]),
+            "bridge": models.modal_bridge(scenario.bridge, params["bridge"]),
+            "road": models.road_profile_model(road_module.road_profile(scenario.road), road)}
 
 
 def build_default_fmus(scenario, out_dir, fmi_version: str = "2") -> dict:

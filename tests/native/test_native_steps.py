@@ -49,14 +49,14 @@ def _bump(x, at, length, height):
 def test_half_car_vehicle_steps_as_its_twin(tmp_path, version, unilateral, substeps):
     from vbi_cosim.core import presets
     from vbi_cosim.fmus import interface, parameters
-    from vbi_cosim.fmus.native import build
+    from vbi_cosim.fmus.native import build, models
     from vbi_cosim.fmus.vehicle_fmu import HalfCarVehicle
     car = presets.h20_44()
     s = presets.teesta()
     params = parameters.scenario_parameters(dataclasses.replace(
         s, vehicle=car, run=dataclasses.replace(s.run, speed=20.0)))["vehicle"]
     params.update(unilateral_contact=unilateral, substeps=substeps)
-    path = build.write_fmu(build.half_car_vehicle(car, params), tmp_path, version)
+    path = build.write_fmu(models.half_car_vehicle(car, params), tmp_path, version)
     a = car.front_axle_distance + car.rear_axle_distance
     x0, v = params["initial_front_axle_position"], params["speed"]
     signals = {"front_deck_deflection": lambda t: -0.004 * np.sin(3.0 * t),
@@ -80,14 +80,14 @@ def test_five_axle_planar_vehicle_with_tyre_dashpots_steps_as_its_twin(tmp_path)
     from vbi_cosim.core import presets
     from vbi_cosim.core.params import Run, TrafficVehicle
     from vbi_cosim.fmus import interface, layouts, system_plan
-    from vbi_cosim.fmus.native import build
+    from vbi_cosim.fmus.native import build, models
     from vbi_cosim.fmus.planar_vehicle_fmu import with_layout
     truck = presets.vehicle_preset("eu-5-axle")
     params = system_plan.vehicle_parameters(TrafficVehicle(truck, speed=15.0, start=-10.0),
                                             Run(speed=15.0, contact="unilateral"))
     layout = layouts.planar_layout(truck)
     assert layout["contact_rates"]
-    native_model = build.planar_vehicle(truck, params, "truck")
+    native_model = models.planar_vehicle(truck, params, "truck")
     path = build.write_fmu(native_model, tmp_path, "2")
     offsets = native_model.arrays["offset"]
     signals = {}
@@ -120,13 +120,13 @@ def test_continuous_girder_bridge_steps_as_its_twin(tmp_path, version):
     entering and leaving the deck, 2 substeps."""
     from vbi_cosim.core import presets
     from vbi_cosim.fmus import interface, system_plan
-    from vbi_cosim.fmus.native import build
+    from vbi_cosim.fmus.native import build, models
     from vbi_cosim.fmus.bridge_fmu import ModalBridge
     import functools
     bridge = presets.continuous_3_bridge()
     spec = system_plan.bridge_spec(bridge, 3, True, {"beta": 0.25, "gamma": 0.5, "substeps": 2})
     params = dict(spec.start)
-    path = build.write_fmu(build.modal_bridge(bridge, params, spec.layout), tmp_path, version)
+    path = build.write_fmu(models.modal_bridge(bridge, params, spec.layout), tmp_path, version)
     variables = interface.bridge_variables(spec.layout)
     span = bridge.span
     signals = {}
@@ -150,13 +150,13 @@ def test_default_bridge_and_road_step_as_their_twins(tmp_path, version):
     from vbi_cosim.core.road import road_profile
     from vbi_cosim.fmus import interface, parameters
     from vbi_cosim.fmus.bridge_fmu import ModalBridge
-    from vbi_cosim.fmus.native import build
+    from vbi_cosim.fmus.native import build, models
     from vbi_cosim.fmus.road_fmu import RoadProfile
     s = presets.teesta()
     s = dataclasses.replace(s, road=dataclasses.replace(s.road, road_class="B", seed=11))
     params = parameters.scenario_parameters(s)
-    bpath = build.write_fmu(build.modal_bridge(s.bridge, params["bridge"]), tmp_path, version)
-    rpath = build.write_fmu(build.road_profile_model(road_profile(s.road), params["road"]),
+    bpath = build.write_fmu(models.modal_bridge(s.bridge, params["bridge"]), tmp_path, version)
+    rpath = build.write_fmu(models.road_profile_model(road_profile(s.road), params["road"]),
                             tmp_path, version)
     signals = {"front_axle_position": lambda t: -3.0 + 30.0 * t,
                "rear_axle_position": lambda t: -7.2 + 30.0 * t,
@@ -179,11 +179,11 @@ def _bridge_pair(tmp_path, bridge, points, version="2"):
     import functools
     from vbi_cosim.fmus import interface, system_plan
     from vbi_cosim.fmus.bridge_fmu import ModalBridge
-    from vbi_cosim.fmus.native import build
+    from vbi_cosim.fmus.native import build, models
     spec = system_plan.bridge_spec(bridge, points, False, {"beta": 0.25, "gamma": 0.5,
                                                            "substeps": 1})
     params = dict(spec.start)
-    path = build.write_fmu(build.modal_bridge(bridge, params, spec.layout), tmp_path, version)
+    path = build.write_fmu(models.modal_bridge(bridge, params, spec.layout), tmp_path, version)
     twin = functools.partial(twin_slave, functools.partial(ModalBridge, layout=spec.layout),
                              resources=system_plan.resources_folder(spec))
     return path, twin, params, interface.bridge_variables(spec.layout)
@@ -247,11 +247,11 @@ def test_a_damping_ratio_set_by_the_host_takes_effect_as_in_the_twin(tmp_path, v
     from vbi_cosim.core import presets
     from vbi_cosim.fmus import interface, parameters
     from vbi_cosim.fmus.bridge_fmu import ModalBridge
-    from vbi_cosim.fmus.native import build
+    from vbi_cosim.fmus.native import build, models
     from vbi_cosim.master.errors import CosimError
     s = presets.teesta()
     params = parameters.scenario_parameters(s)["bridge"]
-    path = build.write_fmu(build.modal_bridge(s.bridge, params), tmp_path, version)
+    path = build.write_fmu(models.modal_bridge(s.bridge, params), tmp_path, version)
     signals = {"front_axle_position": lambda t: 5.0 + 25.0 * t,
                "rear_axle_position": lambda t: 0.7 + 25.0 * t,
                "front_contact_force": lambda t: 5.3e4, "rear_contact_force": lambda t: 1.29e5}
