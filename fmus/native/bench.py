@@ -142,13 +142,15 @@ def step_costs(scenario=None, steps: int = 2000, repeats: int = 3, fmu_dir=None)
     return out
 
 
-def host_costs(steps: int = 2000) -> dict:
+def host_costs(steps: int = 4000) -> dict:
     """{host: CPU us per co-simulation step} of the default scenario's native SSP
     (``export-ssp --native``: Teesta, half-car, class A-B, h = 1 ms), ``steps``
-    Jacobi steps from t = 0 in each host in this process: our master
-    (``master.Execution``), fmpy.ssp and libcosim (libcosimpy; left out where it
-    is not installed). Each figure includes instantiation and initialisation, so
-    it is an upper bound of the stepping cost."""
+    Jacobi steps from t = 0 in each host in this process, after a short warm-up
+    run of the same host (imports, first loads): our master (``master.Execution``)
+    recording every output (its default) and recording one, fmpy.ssp and libcosim
+    (libcosimpy; left out where it is not installed). Each figure includes
+    instantiation and initialisation, so it bounds the stepping cost from above;
+    the FMUs' own share is the native C-host figures of :func:`step_costs`."""
     from vbi_cosim.core import presets
     from vbi_cosim.master.archive import safe_extract
 
@@ -156,17 +158,25 @@ def host_costs(steps: int = 2000) -> dict:
     s = presets.teesta()
     scenario = dataclasses.replace(s, road=dataclasses.replace(s.road, road_class="A-B"))
     h = scenario.run.time_step
-    out = {}
     with tempfile.TemporaryDirectory(prefix="vbi-bench-hosts-") as tmp:
-        ssp = write_native_ssp(Path(tmp) / "native.ssp", scenario)
-        out["our master"] = _host_cpu(lambda: _run_ours(ssp, h, steps, Path(tmp) / "ours"), steps)
-        out["fmpy.ssp"] = _host_cpu(lambda: _run_fmpy_ssp(ssp, h, steps), steps)
+        tmp = Path(tmp)
+        ssp = write_native_ssp(tmp / "native.ssp", scenario)
+        runs = {"our master, every output recorded":
+                lambda n, k: _run_ours(ssp, h, n, tmp / f"all{k}"),
+                "our master, one output recorded":
+                lambda n, k: _run_ours(ssp, h, n, tmp / f"one{k}",
+                                       record=["bridge.midspan_deflection"]),
+                "fmpy.ssp": lambda n, k: _run_fmpy_ssp(ssp, h, n)}
         try:
             import libcosimpy  # noqa: F401
+            folder = safe_extract(ssp, tmp / "libcosim")
+            runs["libcosim"] = lambda n, k: _run_libcosim(folder, h, n)
         except ImportError:
-            return out
-        folder = safe_extract(ssp, Path(tmp) / "libcosim")
-        out["libcosim"] = _host_cpu(lambda: _run_libcosim(folder, h, steps), steps)
+            pass
+        out = {}
+        for host, run in runs.items():
+            run(50, "warm")
+            out[host] = _host_cpu(lambda: run(steps, "timed"), steps)
     return out
 
 
@@ -176,10 +186,10 @@ def _host_cpu(run, steps: int) -> float:
     return (time.process_time() - start) / steps * 1e6
 
 
-def _run_ours(ssp, h: float, steps: int, work: Path) -> None:
+def _run_ours(ssp, h: float, steps: int, work: Path, record=None) -> None:
     from vbi_cosim.master.execution import Execution
     from vbi_cosim.master.ssp import load_ssp
-    Execution(load_ssp(ssp, work), step=h, stop_time=steps * h).run()
+    Execution(load_ssp(ssp, work), step=h, stop_time=steps * h, record=record).run()
 
 
 def _run_fmpy_ssp(ssp, h: float, steps: int) -> None:
@@ -211,10 +221,15 @@ def main() -> int:
     for model, c in costs.items():
         print(f"{model}: native step {c['ratio']:.0f} x cheaper than its twin's own cost   "
               + target(">= 20 x", c["ratio"] >= 20.0))
-    print("co-simulation of the native SSP (3 FMUs, Jacobi, h = 1 ms, 2000 steps with "
-          "instantiation), CPU us per step:")
-    for host, us in host_costs().items():
-        print(f"  {host:12s} {us:8.1f}")
+    print("co-simulation of the native SSP (3 FMUs, Jacobi, h = 1 ms, 4000 steps with "
+          "instantiation, after a warm-up run), CPU us per step:")
+    hosts = host_costs()
+    for host, us in hosts.items():
+        print(f"  {host:34s} {us:8.1f}")
+    fmus_own = sum(c["native_c"] for c in costs.values())
+    ours = hosts["our master, one output recorded"] - fmus_own
+    print(f"our master's own overhead (one output recorded, less the FMUs' {fmus_own:.1f} us): "
+          f"{ours:.1f} us per step   " + target("<= 20 us", ours <= 20.0))
     return 0
 
 
