@@ -32,3 +32,11 @@ def results_close(a, b, tol=1e-12):
     for name in a.keys():
         scale = np.abs(b[name]).max()
         assert np.abs(a[name] - b[name]).max() <= tol * max(scale, 1e-300), name
+
+
+def rows(out, name: str) -> list[dict]:
+    """The rows of the study table ``<out>/tables/<name>.csv`` as dicts (strings)."""
+    import csv
+    import os
+    with open(os.path.join(out, "tables", f"{name}.csv"), newline="") as f:
+        return list(csv.DictReader(f))

@@ -3,11 +3,11 @@ effect at every output point beside the code values computed per effect, and the
 quasi-static moment convergence with and without the mode-acceleration form."""
 from __future__ import annotations
 
-import csv
 import os
 
 import numpy as np
 import pytest
+from scenario_helpers import rows
 
 FAST = """
 [bridge]
@@ -28,11 +28,6 @@ realisations = 2
 cosim = false
 traffic = false
 """
-
-
-def rows(out, name):
-    with open(os.path.join(out, "tables", f"{name}.csv"), newline="") as f:
-        return list(csv.DictReader(f))
 
 
 @pytest.fixture(scope="module")

@@ -3,13 +3,13 @@ the scenario that ran, no paper number and no Teesta name; its numbers checked
 against closed forms computed here."""
 from __future__ import annotations
 
-import csv
 import math
 import os
 
 import pytest
 
 from vbi_cosim.core.params import GRAVITY
+from scenario_helpers import rows
 
 # Two scenarios that differ from the preset in span, bridge, vehicle and speeds.
 HALF_CAR = """
@@ -97,11 +97,6 @@ def general(request, tmp_path_factory):
     assert main(["study", "--config", str(cfg), "--out", str(out), "--workers", "1",
                  "--quiet"]) == 0
     return request.param, str(out), (out / "report.md").read_text()
-
-
-def rows(out, name):
-    with open(os.path.join(out, "tables", f"{name}.csv"), newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def test_no_paper_number_or_name(general):

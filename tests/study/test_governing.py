@@ -5,12 +5,11 @@ cases are judged at every point (a convoy governs the pier's hogging moment);
 ``--realisations`` caps every case and the estimate counts what runs."""
 from __future__ import annotations
 
-import csv
-import os
 from dataclasses import replace
 
 import numpy as np
 import pytest
+from scenario_helpers import rows
 
 TWO_SPANS = """
 [bridge]
@@ -40,11 +39,6 @@ cosim = false
 
 GROUP_OF = {("midspan", "deflection"): "deflection", ("midspan", "moment"): "sagging moment",
             ("support", "moment"): "hogging moment", ("support", "reaction"): "reaction"}
-
-
-def rows(out, name):
-    with open(os.path.join(out, "tables", f"{name}.csv"), newline="") as f:
-        return list(csv.DictReader(f))
 
 
 @pytest.fixture(scope="module")

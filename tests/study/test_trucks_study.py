@@ -3,7 +3,6 @@ realisations that lift off computed with unilateral tyres (checked against the
 solver run here), and the report's lift-off section."""
 from __future__ import annotations
 
-import csv
 import os
 from dataclasses import replace
 
@@ -13,6 +12,7 @@ from vbi_cosim.core.crossing import crossing
 from vbi_cosim.metrics import impact_factors
 from vbi_cosim.core.monolithic import simulate_vbi, static_crossing
 from vbi_cosim.core.road import realisation_seed
+from scenario_helpers import rows
 
 STUDY = """
 [bridge]
@@ -46,11 +46,6 @@ def truck_study(tmp_path_factory):
     assert main(["study", "--config", str(cfg), "--vehicle", "hs20-44", "--out", str(out),
                  "--workers", "1", "--quiet"]) == 0
     return cfg, out, (out / "report.md").read_text()
-
-
-def rows(out, name):
-    with open(os.path.join(out, "tables", f"{name}.csv"), newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def test_per_axle_tables_and_the_lift_off_section(truck_study):
